@@ -1,0 +1,147 @@
+"""The ``mjsusp`` command line. Exit 0 on success, 2 on bad input with one line on stderr."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+
+from mjsusp.vehicle import EQ_2_1_COUPLING_BAND, load_vehicle
+
+
+class UsageError(Exception):
+    """A user mistake on the command line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit code 2, no usage dump
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _cargo(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"cargo must be a number of kg, got {text!r}") from None
+
+
+def _add_vehicle(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--vehicle", metavar="FILE", help="vehicle TOML file (default: the thesis's truck)")
+
+
+def _cmd_vehicle(args: argparse.Namespace) -> int:
+    vehicle = load_vehicle(args.vehicle)
+    truck = vehicle.loaded(args.cargo, coupling_band=args.coupling_band)
+    figures = truck.as_dict()
+    if args.json:
+        print(json.dumps(figures, indent=2))
+        return 0
+    labels = [
+        ("cargo", "cargo mass Mc", "kg"),
+        ("sprung_mass", "sprung mass Ms", "kg"),
+        ("pitch_inertia", "pitch inertia J", "kg m^2"),
+        ("cg_to_front", "CG to front axle a", "m"),
+        ("cg_to_rear", "CG to rear axle b (xG)", "m"),
+        ("sprung_mass_front", "front sprung mass Msf", "kg"),
+        ("sprung_mass_rear", "rear sprung mass Msr", "kg"),
+        ("radius_of_gyration", "radius of gyration k", "m"),
+        ("static_axle_load_front", "static front axle load", "N"),
+        ("static_axle_load_rear", "static rear axle load", "N"),
+    ]
+    for key, label, unit in labels:
+        print(f"{label:<28}{figures[key]:>14.6g} {unit}")
+    print(
+        f"{'dynamic index DI':<28}{figures['dynamic_index']:>14.6g}   {figures['status']}"
+        f" (decoupled where |DI - 1| <= {args.coupling_band:g})"
+    )
+    return 0
+
+
+def _cmd_gains(args: argparse.Namespace) -> int:
+    from mjsusp.gain_table import gain_table
+    from mjsusp.lqr import design_gains
+
+    vehicle = load_vehicle(args.vehicle) if args.vehicle else None
+    if args.table:
+        columns, text = gain_table(args.approach, args.weights, args.variant, vehicle)
+        if args.json:
+            print(json.dumps([g.as_dict() for g in columns], indent=2))
+        else:
+            print(text)
+        return 0
+    if args.cargo is None:
+        raise UsageError("mjsusp gains: --cargo KG is required (or --table for the five-cargo table)")
+    gains = design_gains(args.approach, args.weights, args.cargo, args.variant, vehicle)
+    if args.json:
+        print(json.dumps(gains.as_dict()))
+    else:
+        for side in ("front", "rear"):
+            values = "  ".join(f"{v:,.1f}" for v in getattr(gains, side))
+            print(f"{side:<6}{values}")
+    return 0
+
+
+def _cmd_errata(args: argparse.Namespace) -> int:
+    from mjsusp.errata import ERRATA
+
+    for item in ERRATA:
+        print(f"{item.key} ({item.where})\n  printed: {item.printed}\n  correct: {item.correct}\n  {item.handling}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every subcommand."""
+    from mjsusp.linear import VARIANTS
+    from mjsusp.weights import APPROACHES
+
+    parser = _Parser(prog="mjsusp", description="Active suspension of a heavy truck in MuJoCo.")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    vehicle = commands.add_parser("vehicle", help="the loaded truck of Appendix A")
+    vehicle.add_argument("--cargo", type=_cargo, required=True, help="cargo mass, kg")
+    vehicle.add_argument(
+        "--coupling-band",
+        type=float,
+        default=EQ_2_1_COUPLING_BAND,
+        help="half-width of the decoupled band around DI = 1 (default 0.2, eq 2-1; Appendix A's column: 0.01)",
+    )
+    _add_vehicle(vehicle)
+    vehicle.add_argument("--json", action="store_true")
+    vehicle.set_defaults(run=_cmd_vehicle)
+
+    gains = commands.add_parser("gains", help="LQR gains, u = -G x")
+    gains.add_argument("--approach", choices=APPROACHES, required=True)
+    gains.add_argument("--weights", required=True, help="ride_quality, road_holding, heavily_road_holding, "
+                       "ride_quality_pitch (half only)")
+    gains.add_argument("--cargo", type=_cargo, help="design cargo mass, kg")
+    gains.add_argument("--variant", choices=VARIANTS, default="physical")
+    gains.add_argument("--table", action="store_true", help="the five-cargo table (Tables 5.3/5.5/6.2/6.4)")
+    _add_vehicle(gains)
+    gains.add_argument("--json", action="store_true")
+    gains.set_defaults(run=_cmd_gains)
+
+    errata = commands.add_parser("errata", help="the thesis's errata and how the package handles each")
+    errata.set_defaults(run=_cmd_errata)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit code."""
+    try:
+        args = build_parser().parse_args(argv)
+        run: Callable[[argparse.Namespace], int] = args.run
+        return run(args)
+    except (UsageError, ValueError) as error:
+        message = str(error).splitlines()[0] if str(error) else type(error).__name__
+        if not message.startswith("mjsusp"):
+            message = f"mjsusp: {message}"
+        print(message, file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("mjsusp: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

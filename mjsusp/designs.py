@@ -1,0 +1,185 @@
+"""Controller designs as data: one TOML file per design in ``controllers/``, or a user's own file.
+
+A design file::
+
+    approach = "half"              # "passive", "quarter" or "half"
+    weights = "ride_quality"       # a weight-set name, or a table [weights] of one's own (below)
+    design_cargo = 18000.0         # kg: the gains are designed for this cargo, applied to any
+    variant = "physical"           # or "thesis"
+
+    [force_limit]
+    enabled = true
+    max = 70000.0                  # N, |F| ≤ max (Appendix N's actuator code)
+
+    [power_limit]
+    enabled = true
+    front = 29827.99               # W (40 hp, Table 7.1)
+    rear = 55927.49                # W (75 hp, Table 7.1)
+
+A weight table of one's own: ``[weights]`` with ``accelerations = [...]`` (1 for the quarter car: Z̈s; 2 for
+the half car: Z̈cg, θ̈) and ``states = [...]`` (4 or 8, in the model's state order).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mjsusp.linear import VARIANTS
+from mjsusp.lqr import Gains, design_gains
+from mjsusp.resources import controllers_dir
+from mjsusp.vehicle import HORSEPOWER, LoadedTruck, Vehicle
+from mjsusp.weights import WeightSet, weight_set
+
+DESIGN_APPROACHES = ("passive", "quarter", "half")
+DEFAULT_DESIGN_CARGO = 18000.0  # kg, the thesis's optimum gain set (§5.6.1, §6.5.1)
+DEFAULT_FORCE_LIMIT = 70000.0  # N
+DEFAULT_POWER_LIMITS = (40 * HORSEPOWER, 75 * HORSEPOWER)  # W, Table 7.1
+
+
+@dataclass(frozen=True)
+class ControllerDesign:
+    """A controller design: approach, weights, design cargo and actuator limits.
+
+    Attributes
+    ----------
+    name : str
+        The design's name (the file's stem).
+    approach : str
+        ``"passive"`` (no actuator force), ``"quarter"`` or ``"half"``.
+    weights : WeightSet or None
+        The LQR weights (None for passive).
+    design_cargo : float
+        Cargo mass the gains are designed for, kg.
+    variant : str
+        Linear-model variant the gains are designed on.
+    force_limit : float or None
+        |F| ≤ force_limit, N; None when the limit is off.
+    power_limits : tuple of float or None
+        |F·v| ≤ P at the front and rear, W; None when the limit is off.
+    """
+
+    name: str
+    approach: str
+    weights: WeightSet | None = None
+    design_cargo: float = DEFAULT_DESIGN_CARGO
+    variant: str = "physical"
+    force_limit: float | None = DEFAULT_FORCE_LIMIT
+    power_limits: tuple[float, float] | None = DEFAULT_POWER_LIMITS
+
+    def gains(self, vehicle: Vehicle | None = None) -> Gains | None:
+        """The design's LQR gains at its design cargo (None for passive)."""
+        if self.approach == "passive":
+            return None
+        return _cached_gains(self.approach, self.weights, self.design_cargo, self.variant, vehicle or Vehicle())
+
+    def feedback_gain(self, truck: LoadedTruck) -> np.ndarray:
+        """The 2×8 gain on the half-car state of ``truck``, the truck it is applied to (zeros for passive)."""
+        gains = self.gains(truck.vehicle)
+        if gains is None:
+            return np.zeros((2, 8))
+        return gains.on_half_car_state(truck)
+
+
+@lru_cache(maxsize=256)
+def _cached_gains(approach: str, weights: WeightSet, cargo: float, variant: str, vehicle: Vehicle) -> Gains:
+    return design_gains(approach, weights, cargo, variant, vehicle)
+
+
+def _number(data: dict, key: str, source: str, default: float) -> float:
+    value = data.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise ValueError(f"{source}: {key} must be a positive number, got {value!r}")
+    return float(value)
+
+
+def _limit_table(data: dict, section: str, source: str) -> dict:
+    table = data.get(section, {})
+    if not isinstance(table, dict):
+        raise ValueError(f"{source}: {section} must be a table [{section}]")
+    allowed = {"force_limit": {"enabled", "max"}, "power_limit": {"enabled", "front", "rear"}}[section]
+    for key in table:
+        if key not in allowed:
+            raise ValueError(f"{source}: unknown key {section}.{key}")
+    if not isinstance(table.get("enabled", True), bool):
+        raise ValueError(f"{source}: {section}.enabled must be true or false")
+    return table
+
+
+def design_from_dict(data: dict[str, Any], name: str, source: str | None = None) -> ControllerDesign:
+    """Build a ControllerDesign from a design file's contents; ValueError naming any bad key or value."""
+    source = source or name
+    known = {"approach", "weights", "design_cargo", "variant", "force_limit", "power_limit", "description"}
+    for key in data:
+        if key not in known:
+            raise ValueError(f"{source}: unknown key {key}")
+    approach = data.get("approach")
+    if approach not in DESIGN_APPROACHES:
+        raise ValueError(f"{source}: approach must be one of {', '.join(DESIGN_APPROACHES)}, got {approach!r}")
+    variant = data.get("variant", "physical")
+    if variant not in VARIANTS:
+        raise ValueError(f"{source}: variant must be one of {', '.join(VARIANTS)}, got {variant!r}")
+    weights = None
+    if approach != "passive":
+        raw = data.get("weights")
+        if isinstance(raw, str):
+            weights = weight_set(approach, raw)
+        elif isinstance(raw, dict):
+            extra = set(raw) - {"accelerations", "states"}
+            if extra:
+                raise ValueError(f"{source}: unknown key weights.{sorted(extra)[0]}")
+            try:
+                weights = WeightSet(name, approach, tuple(raw.get("accelerations", ())), tuple(raw.get("states", ())))
+            except ValueError as error:
+                raise ValueError(f"{source}: {error}") from None
+        else:
+            raise ValueError(f"{source}: weights must be a weight-set name or a [weights] table")
+    force = _limit_table(data, "force_limit", source)
+    power = _limit_table(data, "power_limit", source)
+    force_limit = _number(force, "max", f"{source}: force_limit", DEFAULT_FORCE_LIMIT)
+    power_limits = (
+        _number(power, "front", f"{source}: power_limit", DEFAULT_POWER_LIMITS[0]),
+        _number(power, "rear", f"{source}: power_limit", DEFAULT_POWER_LIMITS[1]),
+    )
+    cargo = data.get("design_cargo", DEFAULT_DESIGN_CARGO)
+    if isinstance(cargo, bool) or not isinstance(cargo, (int, float)) or not math.isfinite(cargo) or cargo < 0:
+        raise ValueError(f"{source}: design_cargo must be a cargo mass ≥ 0 kg, got {cargo!r}")
+    return ControllerDesign(
+        name=name,
+        approach=approach,
+        weights=weights,
+        design_cargo=float(cargo),
+        variant=variant,
+        force_limit=force_limit if force.get("enabled", True) else None,
+        power_limits=power_limits if power.get("enabled", True) else None,
+    )
+
+
+def shipped_design_names() -> list[str]:
+    """Names of the designs shipped in ``controllers/``."""
+    return sorted(path.stem for path in controllers_dir().glob("*.toml"))
+
+
+def load_design(name_or_path: str | Path) -> ControllerDesign:
+    """A shipped design by name (``ride_quality_half``) or a design TOML file by path."""
+    text_name = str(name_or_path)
+    path = Path(text_name)
+    if not (text_name.endswith(".toml") or path.parent != Path(".")):
+        path = controllers_dir() / f"{text_name}.toml"
+        if not path.is_file():
+            raise ValueError(
+                f"unknown controller {text_name!r}; shipped: {', '.join(shipped_design_names())}, or a .toml file"
+            )
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ValueError(f"controller file not found: {path}") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"controller file {path} is not valid TOML: {error}") from None
+    return design_from_dict(data, name=path.stem, source=str(path))
