@@ -1,0 +1,584 @@
+"""The MJCF truck on a heightfield road: build it from a loaded truck and a road, and address it by name.
+
+``assets/mjcf/scene.xml`` (which includes ``truck.xml``) is a template; :func:`build_spec` loads it with
+``mujoco.MjSpec.from_file`` and sets every number that depends on the truck, the cargo and the road through the
+MjSpec API. :class:`TruckModel` holds the compiled model with the addresses a rollout needs, looked up by name.
+
+Coordinates
+-----------
+World x equals road x. At ``qpos = 0`` the chassis (origin at the loaded CG) is at x = ``road.x0 + b``, so the rear
+wheel is over the road's first sample and the front wheel one wheelbase ahead; ``qpos[drive]`` is the distance the
+CG has travelled. The road surface is at world z = ``road.z``; the hubs rest at the wheel radius above z = 0.
+
+Signs (eq 6-23)
+---------------
+* ``pitch`` turns about −y: positive is nose-up, z_front = z_cg + a·θ.
+* ``suspension_*`` slide along the chassis's −z: qpos is the deflection, sprung minus unsprung (compression
+  positive), and qpos = 0 is static equilibrium.
+* ``actuator_*`` (motor, gear 1 on those joints): positive force pushes the chassis up and the axle down.
+* ``tire_*`` (site transmission, refsite ``tire_reference``, gear 0 0 1 0 0 0): length = hub height above its rest
+  height (z_u about static equilibrium), force along world z at the hub, F = ctrl − kt·length − bt·velocity with
+  ctrl = kt·z_road + bt·ż_road + static axle load (:meth:`TruckModel.set_tire_inputs`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from xml.etree import ElementTree
+
+import mujoco
+import numpy as np
+
+from mjsusp.resources import assets_dir
+from mjsusp.road import Road
+from mjsusp.vehicle import GRAVITY, AxleParameters, LoadedTruck
+
+#: m, hubs below the pitch axis by default. The linear models (and the thesis's linear half car) have no
+#: heights: with the hubs 0.6 m below the CG (Table 1.2: AC = BD) the vertical tire loads act below the pitch
+#: axis and add a negative pitch stiffness of hub_drop·Ms·g (150 kN m/rad at 18 t, 2.8 % of the suspension's
+#: 5.3 MN m/rad, shifting the pitch mode by 1.4 %); the hubs also swing along x as the body pitches.
+DEFAULT_HUB_DROP = 0.0
+TABLE_1_2_HUB_DROP = 0.6  # m, CG height above the hubs (Table 1.2: AC = BD), for the complex model
+ACTUATOR_FORCE_LIMIT = 70000.0  # N, the thesis's actuator code
+TIRE_FORCE_CEILING = 1e10  # N, upper end of the tire's force range when lift-off is modelled
+ROAD_HALF_WIDTH = 2.0  # m, heightfield half-width along y
+ROAD_BASE = 0.2  # m, heightfield base thickness below its lowest point
+FLAT_ROAD_RANGE = 1e-3  # m, elevation scale of a flat road (MuJoCo needs a positive one; the data are all 0)
+VIEW_EXTENT = 10.0  # m, <statistic extent>: the truck's size, not the road's
+VIEW_NEAR = 0.1  # m, near clipping distance
+VIEW_FAR_MIN, VIEW_FAR_MAX = 200.0, 3000.0  # m, far clipping distance, clamped road length
+GROUND_MARGIN = 50.0  # m, grass beyond each end of the road
+GROUND_HALF_WIDTH = 60.0  # m
+GROUND_DROP = 0.05  # m, grass below the road's lowest point
+AXLE_TUBE_LENGTH = 2.0  # m, nominal axle (a rod along y) for its rotational inertia
+AXLE_TUBE_RADIUS = 0.1  # m
+WHEEL_MASS_SHARE_MAX = 0.9  # the wheel's share of the unsprung mass is at most this
+BED_WIDTH = 2.4  # m, cargo block width (y) for its roll and yaw inertia, which nothing uses
+BED_FLOOR = 0.15  # m above the CG, top of the bed (visual)
+CARGO_VISUAL_HEIGHT_MIN = 0.02  # m
+HEADBOARD_SHARE = 0.45  # headboard height / bed height (visual)
+RIM_SHARE, SPOKE_SHARE = 0.6, 0.53  # rim radius and spoke half-length / wheel radius (visual)
+FRONT_OVERHANG = 1.45  # m ahead of the front axle (frame rails, visual)
+REAR_OVERHANG = 1.8  # m behind the rear axle (frame rails, visual)
+
+AXLES = ("front", "rear")
+
+
+def scene_path() -> Path:
+    """The template scene, ``assets/mjcf/scene.xml``."""
+    return assets_dir() / "mjcf" / "scene.xml"
+
+
+def build_spec(
+    truck: LoadedTruck,
+    road: Road,
+    *,
+    force_limit: float | None = ACTUATOR_FORCE_LIMIT,
+    tire_liftoff: bool = False,
+    timestep: float = 0.001,
+    hub_drop: float = DEFAULT_HUB_DROP,
+) -> mujoco.MjSpec:
+    """The truck carrying its cargo on ``road``, as an MjSpec edited from the template scene.
+
+    Parameters
+    ----------
+    truck : LoadedTruck
+        The truck with its cargo (masses kg, inertia kg m², lengths m).
+    road : Road
+        The road; its grid becomes the heightfield's columns.
+    force_limit : float or None
+        Active suspension force limit, N (symmetric); ``None`` leaves the actuators unlimited.
+    tire_liftoff : bool
+        If true, the tire force is clipped at 0 (the tire leaves the road instead of pulling it).
+    timestep : float
+        Physics timestep, s.
+    hub_drop : float
+        Height of the pitch axis (the CG) above the hubs, m; 0 by default (see ``DEFAULT_HUB_DROP``).
+    """
+    if force_limit is not None and not force_limit > 0:
+        raise ValueError(f"force limit must be positive or None, got {force_limit!r}")
+    if not timestep > 0:
+        raise ValueError(f"timestep must be positive, got {timestep!r}")
+    spec = mujoco.MjSpec.from_file(str(scene_path()))
+    spec.option.timestep = timestep
+    _set_sprung_body(spec, truck, road, hub_drop)
+    _set_cargo(spec, truck)
+    for axle in AXLES:
+        _set_axle(spec, truck, axle, hub_drop)
+    _set_tires(spec, truck, tire_liftoff)
+    _set_active_suspension(spec, force_limit)
+    _set_visual_layout(spec, truck)
+    _set_road(spec, road)
+    _set_view(spec, truck, road, hub_drop)
+    return spec
+
+
+def build_model(
+    truck: LoadedTruck,
+    road: Road,
+    *,
+    force_limit: float | None = ACTUATOR_FORCE_LIMIT,
+    tire_liftoff: bool = False,
+    timestep: float = 0.001,
+    hub_drop: float = DEFAULT_HUB_DROP,
+) -> mujoco.MjModel:
+    """The compiled model of :func:`build_spec`."""
+    spec = build_spec(
+        truck, road, force_limit=force_limit, tire_liftoff=tire_liftoff, timestep=timestep, hub_drop=hub_drop
+    )
+    return spec.compile()
+
+
+def to_xml(spec: mujoco.MjSpec) -> str:
+    """Self-contained MJCF of ``spec``: includes resolved, the road's heightfield data inline (``elevation``).
+
+    ``MjSpec.to_xml`` prints numbers with ``%g`` (6 significant digits), which would round masses, inertias,
+    spring references, positions and the road's elevation data. So the number attributes of the named elements
+    that the builder sets (positions, sizes, inertials, joint springs and dampers, actuator parameters,
+    heightfield size and data) and of ``<option>`` and ``<statistic>`` are rewritten from the spec with all their
+    digits (Python's shortest round-trip ``repr``): the XML re-loads into the same model. Orientations (the
+    quaternions MuJoCo writes for ``xyaxes``/``zaxis``, light directions) keep ``%g``: they are visual, ~1e-7.
+    The spec is compiled first (MjSpec writes XML only from a compiled spec).
+    """
+    spec.compile()
+    root = ElementTree.fromstring(spec.to_xml())
+    for element in root.iter():
+        values = _exact_attribute_values(spec, element)
+        for attribute, numbers in values.items():
+            if attribute in element.attrib:
+                count = len(element.attrib[attribute].split())
+                element.set(attribute, _format_numbers(numbers[:count] if count < len(numbers) else numbers))
+    ElementTree.indent(root, space="  ")
+    return ElementTree.tostring(root, encoding="unicode") + "\n"
+
+
+def _exact_attribute_values(spec: mujoco.MjSpec, element: ElementTree.Element) -> dict[str, np.ndarray]:
+    """The spec's numbers behind ``element``'s attributes, by attribute name (empty when not known)."""
+    tag, name = element.tag, element.get("name")
+    if tag == "option":
+        return {"timestep": _numbers(spec.option.timestep)}
+    if tag == "statistic":
+        return {"extent": _numbers(spec.stat.extent), "center": _numbers(spec.stat.center)}
+    if tag == "inertial":
+        return {}  # handled with its body
+    finder = _SPEC_FINDERS.get(tag)
+    item = finder(spec, name) if finder is not None and name else None
+    if item is None:
+        return {}
+    values = {attribute: _numbers(getattr(item, field)) for attribute, field in _SPEC_FIELDS[tag].items()}
+    if tag == "body":
+        inertial = element.find("inertial")
+        if inertial is not None:
+            exact = {"mass": item.mass, "pos": item.ipos, "diaginertia": item.inertia}
+            for attribute, value in exact.items():
+                if attribute in inertial.attrib:
+                    inertial.set(attribute, _format_numbers(_numbers(value)))
+    if tag == "hfield":
+        rows = np.asarray(item.userdata, dtype=float).reshape(item.nrow, item.ncol)
+        values["elevation"] = rows[::-1].ravel()  # MJCF lists the top row first; the data are bottom-to-top
+    return values
+
+
+_SPEC_FINDERS = {
+    "body": lambda spec, name: spec.body(name),
+    "frame": lambda spec, name: spec.frame(name),
+    "joint": lambda spec, name: spec.joint(name),
+    "geom": lambda spec, name: spec.geom(name),
+    "site": lambda spec, name: spec.site(name),
+    "camera": lambda spec, name: spec.camera(name),
+    "general": lambda spec, name: spec.actuator(name),
+    "hfield": lambda spec, name: spec.hfield(name),
+}
+_SPEC_FIELDS = {
+    "body": {"pos": "pos"},
+    "frame": {"pos": "pos"},
+    "joint": {"pos": "pos", "axis": "axis", "stiffness": "stiffness", "damping": "damping", "springref": "springref"},
+    "geom": {"pos": "pos", "size": "size"},
+    "site": {"pos": "pos", "size": "size"},
+    "camera": {"pos": "pos"},
+    "general": {"gear": "gear", "gainprm": "gainprm", "biasprm": "biasprm", "forcerange": "forcerange"},
+    "hfield": {"size": "size"},
+}
+
+
+def _numbers(value: object) -> np.ndarray:
+    return np.atleast_1d(np.asarray(value, dtype=float)).ravel()
+
+
+def _format_numbers(numbers: np.ndarray) -> str:
+    return " ".join(repr(float(number)) for number in numbers)
+
+
+# --------------------------------------------------------------------------------------------------- the builder
+
+
+def hub_rest_height(truck: LoadedTruck) -> float:
+    """World height of the hubs at rest (qpos = 0): the mean wheel radius, m."""
+    return 0.5 * (truck.front.wheel_radius + truck.rear.wheel_radius)
+
+
+def axle_parameters(truck: LoadedTruck, axle: str) -> AxleParameters:
+    """The front or rear axle's parameters."""
+    return {"front": truck.front, "rear": truck.rear}[axle]
+
+
+def sprung_share(truck: LoadedTruck, axle: str) -> float:
+    """Sprung mass carried by ``axle`` (Msf or Msr), kg."""
+    return {"front": truck.sprung_mass_front, "rear": truck.sprung_mass_rear}[axle]
+
+
+def axle_x(truck: LoadedTruck, axle: str) -> float:
+    """Axle position along the chassis's x from the loaded CG, m (+a front, −b rear)."""
+    return {"front": truck.cg_to_front, "rear": -truck.cg_to_rear}[axle]
+
+
+def static_tire_loads(truck: LoadedTruck) -> tuple[float, float]:
+    """Static front and rear tire forces, (Msf + Muf)·g and (Msr + Mur)·g, N."""
+    return truck.static_axle_loads
+
+
+def _set_sprung_body(spec: mujoco.MjSpec, truck: LoadedTruck, road: Road, hub_drop: float) -> None:
+    """The chassis: placed at the start, carrying the empty sprung body's mass and pitch inertia."""
+    body_parameters = truck.vehicle.body
+    chassis = spec.body("chassis")
+    chassis.pos = [road.x0 + truck.cg_to_rear, 0.0, hub_rest_height(truck) + hub_drop]
+    empty_inertia = body_parameters.pitch_inertia  # roll and yaw are not modelled: the same number
+    _set_inertial(
+        chassis,
+        mass=body_parameters.sprung_mass,
+        pos=[body_parameters.cg_to_rear - truck.cg_to_rear, 0.0, 0.0],
+        diaginertia=[empty_inertia, empty_inertia, empty_inertia],
+    )
+    spec.site("tire_reference").pos = [road.x0, 0.0, hub_rest_height(truck)]
+
+
+def _set_cargo(spec: mujoco.MjSpec, truck: LoadedTruck) -> None:
+    """The cargo block: mass Mc at X1 ahead of the rear axle, pitch inertia Mc·(d² + h²)/12; massless with no cargo."""
+    cargo_parameters = truck.vehicle.cargo
+    mass = truck.cargo_mass
+    length, height = cargo_parameters.bed_length, cargo_parameters.bed_height
+    cargo = spec.body("cargo")
+    cargo.pos = [cargo_parameters.cg_from_rear_axle - truck.cg_to_rear, 0.0, 0.0]
+    _set_inertial(
+        cargo,
+        mass=mass,
+        pos=[0.0, 0.0, 0.0],
+        diaginertia=[
+            mass * (BED_WIDTH**2 + height**2) / 12.0,
+            mass * (length**2 + height**2) / 12.0,
+            mass * (length**2 + BED_WIDTH**2) / 12.0,
+        ],
+    )
+    block = spec.geom("cargo_block")
+    if mass == 0.0:
+        spec.delete(block)
+        return
+    visual_height = max(height * mass / cargo_parameters.max_mass, CARGO_VISUAL_HEIGHT_MIN)
+    block.size = [0.49 * length, 0.46 * BED_WIDTH, 0.5 * visual_height]
+    block.pos = [0.0, 0.0, BED_FLOOR + 0.5 * visual_height]
+
+
+def wheel_mass(axle: AxleParameters) -> float:
+    """The wheel's share of the unsprung mass: a uniform disc of the wheel's radius and inertia, kg."""
+    disc = 2.0 * axle.wheel_inertia / axle.wheel_radius**2
+    return min(disc, WHEEL_MASS_SHARE_MAX * axle.unsprung_mass)
+
+
+def _set_axle(spec: mujoco.MjSpec, truck: LoadedTruck, axle: str, hub_drop: float) -> None:
+    """One unsprung body (axle + wheel) and its suspension joint, in equilibrium at qpos = 0."""
+    parameters = axle_parameters(truck, axle)
+    spec.frame(f"{axle}_axle_frame").pos = [axle_x(truck, axle), 0.0, 0.0]
+    spec.body(f"axle_{axle}").pos = [0.0, 0.0, -hub_drop]
+
+    wheel = wheel_mass(parameters)
+    tube = parameters.unsprung_mass - wheel
+    tube_end = tube * AXLE_TUBE_LENGTH**2 / 12.0
+    _set_inertial(
+        spec.body(f"axle_{axle}"),
+        mass=tube,
+        pos=[0.0, 0.0, 0.0],
+        diaginertia=[tube_end, 0.5 * tube * AXLE_TUBE_RADIUS**2, tube_end],
+    )
+    spin = parameters.wheel_inertia
+    _set_inertial(spec.body(f"wheel_{axle}"), mass=wheel, pos=[0.0, 0.0, 0.0], diaginertia=[spin / 2, spin, spin / 2])
+
+    joint = spec.joint(f"suspension_{axle}")
+    joint.stiffness = [parameters.suspension_stiffness, 0.0, 0.0]  # linear spring: no polynomial terms
+    joint.damping = [parameters.suspension_damping, 0.0, 0.0]
+    # The joint's axis is the chassis's −z (q = deflection). Its spring force along q, −k·(q − springref), must
+    # push the axle down (along +q) with the sprung share's weight at q = 0: k·springref = Ms_axle·g.
+    joint.springref = sprung_share(truck, axle) * GRAVITY / parameters.suspension_stiffness
+
+    _set_wheel_visuals(spec, axle, parameters.wheel_radius)
+
+
+def _set_wheel_visuals(spec: mujoco.MjSpec, axle: str, radius: float) -> None:
+    """Tire, rim and spoke geoms of ``axle``'s wheel scaled to its radius (m); widths kept."""
+    for side in ("left", "right"):
+        tire, rim, spoke = (spec.geom(f"{part}_{axle}_{side}") for part in ("tire", "rim", "spoke"))
+        tire.size = [radius, tire.size[1], 0.0]
+        rim.size = [RIM_SHARE * radius, rim.size[1], 0.0]
+        spoke.size = [SPOKE_SHARE * radius, spoke.size[1], spoke.size[2]]
+
+
+def _set_tires(spec: mujoco.MjSpec, truck: LoadedTruck, liftoff: bool) -> None:
+    """The tire spring-dampers: F = ctrl − kt·length − bt·velocity, clipped at 0 when lift-off is modelled."""
+    for axle in AXLES:
+        parameters = axle_parameters(truck, axle)
+        actuator = spec.actuator(f"tire_{axle}")
+        actuator.gainprm = _padded([1.0])
+        actuator.biasprm = _padded([0.0, -parameters.tire_stiffness, -parameters.tire_damping])
+        actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE if liftoff else mujoco.mjtLimited.mjLIMITED_FALSE
+        actuator.forcerange = [0.0, TIRE_FORCE_CEILING]
+
+
+def _set_active_suspension(spec: mujoco.MjSpec, force_limit: float | None) -> None:
+    """The active suspension motors, symmetric force limit or none."""
+    for axle in AXLES:
+        actuator = spec.actuator(f"actuator_{axle}")
+        actuator.gear = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        if force_limit is None:
+            actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        else:
+            actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            actuator.forcerange = [-force_limit, force_limit]
+
+
+def _set_visual_layout(spec: mujoco.MjSpec, truck: LoadedTruck) -> None:
+    """Frame rails from rear to front overhang, and the bed over the cargo CG (visual only)."""
+    cargo_parameters = truck.vehicle.cargo
+    front_end = truck.cg_to_front + FRONT_OVERHANG
+    rear_end = -truck.cg_to_rear - REAR_OVERHANG
+    rails = spec.geom("frame_rails")
+    rails.pos = [0.5 * (front_end + rear_end), 0.0, rails.pos[2]]
+    rails.size = [0.5 * (front_end - rear_end), rails.size[1], rails.size[2]]
+
+    spec.frame("bed_frame").pos = [cargo_parameters.cg_from_rear_axle - truck.cg_to_rear, 0.0, 0.0]
+    half_length = 0.5 * cargo_parameters.bed_length
+    bed = spec.geom("bed")
+    bed.size = [half_length, bed.size[1], bed.size[2]]
+    headboard = spec.geom("headboard")
+    headboard.size = [headboard.size[0], headboard.size[1], 0.5 * HEADBOARD_SHARE * cargo_parameters.bed_height]
+    headboard.pos = [half_length - headboard.size[0], 0.0, BED_FLOOR + headboard.size[2]]
+    for side in ("left", "right"):
+        light = spec.geom(f"tail_light_{side}")
+        light.pos = [-half_length - light.size[0], light.pos[1], light.pos[2]]
+
+
+def road_elevation(road: Road) -> tuple[float, float, np.ndarray]:
+    """The road as heightfield data: (lowest height m, elevation scale m, data normalised to [0, 1])."""
+    lowest, highest = float(np.min(road.z)), float(np.max(road.z))
+    span = highest - lowest
+    if span > 0.0:
+        return lowest, span, (road.z - lowest) / span
+    return lowest, FLAT_ROAD_RANGE, np.zeros_like(road.z)
+
+
+def _set_road(spec: mujoco.MjSpec, road: Road) -> None:
+    """The heightfield: ncol = road samples along x (world x = road x), two identical rows along y."""
+    lowest, scale, normalised = road_elevation(road)
+    columns = road.z.size
+    field = spec.hfield("road")
+    field.nrow = 2
+    field.ncol = columns
+    field.size = [0.5 * road.length, ROAD_HALF_WIDTH, scale, ROAD_BASE]
+    field.userdata = np.tile(normalised, field.nrow).tolist()  # row-major, rows bottom (y = −w) to top
+    spec.geom("road").pos = [road.x0 + 0.5 * road.length, 0.0, lowest]
+
+    ground = spec.geom("ground")
+    ground.pos = [road.x0 + 0.5 * road.length, 0.0, lowest - GROUND_DROP]
+    ground.size = [0.5 * road.length + GROUND_MARGIN, GROUND_HALF_WIDTH, ground.size[2]]
+
+
+def _set_view(spec: mujoco.MjSpec, truck: LoadedTruck, road: Road, hub_drop: float) -> None:
+    """<statistic> at the truck's start, and clipping planes that keep the truck and the road ahead in view."""
+    spec.stat.extent = VIEW_EXTENT
+    spec.stat.center = [road.x0 + truck.cg_to_rear, 0.0, hub_rest_height(truck) + hub_drop]
+    far = min(max(road.length + GROUND_MARGIN, VIEW_FAR_MIN), VIEW_FAR_MAX)
+    spec.visual.map.znear = VIEW_NEAR / VIEW_EXTENT
+    spec.visual.map.zfar = far / VIEW_EXTENT
+    spec.visual.map.fogstart = 0.3 * far / VIEW_EXTENT
+    spec.visual.map.fogend = far / VIEW_EXTENT
+
+
+def _set_inertial(body: mujoco.MjsBody, *, mass: float, pos: list[float], diaginertia: list[float]) -> None:
+    body.explicitinertial = True
+    body.mass = mass
+    body.ipos = pos
+    body.iquat = [1.0, 0.0, 0.0, 0.0]
+    body.inertia = diaginertia
+
+
+def _padded(values: list[float], size: int = 10) -> list[float]:
+    return list(values) + [0.0] * (size - len(values))
+
+
+# ------------------------------------------------------------------------------------------- the compiled model
+
+
+@dataclass(frozen=True)
+class JointAddress:
+    """Where a one-dof joint lives in ``qpos`` and ``qvel``."""
+
+    qpos: int
+    qvel: int
+
+
+def joint_address(model: mujoco.MjModel, name: str) -> JointAddress:
+    """``qpos``/``qvel`` addresses of the joint ``name``."""
+    joint = model.joint(name)
+    return JointAddress(qpos=int(joint.qposadr[0]), qvel=int(joint.dofadr[0]))
+
+
+def sensor_slices(model: mujoco.MjModel) -> dict[str, slice]:
+    """Every named sensor's slice of ``sensordata``."""
+    slices = {}
+    for index in range(model.nsensor):
+        sensor = model.sensor(index)
+        start = int(sensor.adr[0])
+        slices[sensor.name] = slice(start, start + int(sensor.dim[0]))
+    return slices
+
+
+@dataclass(frozen=True, eq=False)
+class TruckModel:
+    """The compiled truck on its road, with the addresses a rollout needs, looked up by name once.
+
+    Attributes
+    ----------
+    model : mujoco.MjModel
+    truck : LoadedTruck
+    road : Road
+    drive, heave, pitch, suspension_front, suspension_rear : JointAddress
+        Joint addresses (drive m along x, heave m, pitch rad nose-up, suspension deflections m).
+    actuator_front, actuator_rear, tire_front, tire_rear : int
+        Actuator ids.
+    sensors : dict[str, slice]
+        Each sensor's slice of ``data.sensordata``.
+    tire_preload : tuple[float, float]
+        Static front and rear tire forces, N.
+    tire_stiffness, tire_damping : tuple[float, float]
+        Front and rear kt (N/m) and bt (N s/m), as the model holds them.
+    wheel_x_offsets : tuple[float, float]
+        Front and rear wheel x from the CG, m: (a, −b).
+    x_start : float
+        World (= road) x of the CG at qpos[drive] = 0, m.
+    road_x, road_z : numpy.ndarray
+        The heightfield's column positions and surface heights (its own float32 data), m.
+    """
+
+    model: mujoco.MjModel
+    truck: LoadedTruck
+    road: Road
+    drive: JointAddress
+    heave: JointAddress
+    pitch: JointAddress
+    suspension_front: JointAddress
+    suspension_rear: JointAddress
+    actuator_front: int
+    actuator_rear: int
+    tire_front: int
+    tire_rear: int
+    sensors: dict[str, slice]
+    tire_preload: tuple[float, float]
+    tire_stiffness: tuple[float, float]
+    tire_damping: tuple[float, float]
+    wheel_x_offsets: tuple[float, float]
+    x_start: float
+    road_x: np.ndarray
+    road_z: np.ndarray
+
+    @classmethod
+    def build(
+        cls,
+        truck: LoadedTruck,
+        road: Road,
+        *,
+        force_limit: float | None = ACTUATOR_FORCE_LIMIT,
+        tire_liftoff: bool = False,
+        timestep: float = 0.001,
+        hub_drop: float = DEFAULT_HUB_DROP,
+    ) -> TruckModel:
+        """Build, compile and address the truck on ``road`` (arguments as :func:`build_spec`)."""
+        model = build_model(
+            truck, road, force_limit=force_limit, tire_liftoff=tire_liftoff, timestep=timestep, hub_drop=hub_drop
+        )
+        return cls.from_model(model, truck, road)
+
+    @classmethod
+    def from_model(cls, model: mujoco.MjModel, truck: LoadedTruck, road: Road) -> TruckModel:
+        """Address an already compiled truck model (e.g. one re-loaded from :func:`to_xml`)."""
+        tire_ids = (model.actuator("tire_front").id, model.actuator("tire_rear").id)
+        road_x, road_z = heightfield_profile(model)
+        return cls(
+            model=model,
+            truck=truck,
+            road=road,
+            drive=joint_address(model, "drive"),
+            heave=joint_address(model, "heave"),
+            pitch=joint_address(model, "pitch"),
+            suspension_front=joint_address(model, "suspension_front"),
+            suspension_rear=joint_address(model, "suspension_rear"),
+            actuator_front=model.actuator("actuator_front").id,
+            actuator_rear=model.actuator("actuator_rear").id,
+            tire_front=tire_ids[0],
+            tire_rear=tire_ids[1],
+            sensors=sensor_slices(model),
+            tire_preload=static_tire_loads(truck),
+            tire_stiffness=tuple(-float(model.actuator_biasprm[i, 1]) for i in tire_ids),
+            tire_damping=tuple(-float(model.actuator_biasprm[i, 2]) for i in tire_ids),
+            wheel_x_offsets=(truck.cg_to_front, -truck.cg_to_rear),
+            x_start=float(model.body("chassis").pos[0]),
+            road_x=road_x,
+            road_z=road_z,
+        )
+
+    def road_height(self, x: np.ndarray | float) -> np.ndarray:
+        """Road height at world x, m, from the heightfield's own data (linear between columns).
+
+        Outside the field the end heights hold.
+        """
+        return np.interp(np.asarray(x, dtype=float), self.road_x, self.road_z)
+
+    def wheel_x(self, drive_position: float) -> tuple[float, float]:
+        """World x of the front and rear wheels when the CG has travelled ``drive_position`` m (pitch ignored)."""
+        cg = self.x_start + drive_position
+        return cg + self.wheel_x_offsets[0], cg + self.wheel_x_offsets[1]
+
+    def set_tire_inputs(
+        self,
+        data: mujoco.MjData,
+        z_road_front: float,
+        z_road_rear: float,
+        zdot_road_front: float = 0.0,
+        zdot_road_rear: float = 0.0,
+    ) -> None:
+        """Write the tire actuators' ctrl, kt·z_road + bt·ż_road + static load (m, m/s → N)."""
+        kf, kr = self.tire_stiffness
+        bf, br = self.tire_damping
+        pf, pr = self.tire_preload
+        data.ctrl[self.tire_front] = kf * z_road_front + bf * zdot_road_front + pf
+        data.ctrl[self.tire_rear] = kr * z_road_rear + br * zdot_road_rear + pr
+
+    def sensor(self, data: mujoco.MjData, name: str) -> np.ndarray:
+        """The named sensor's reading (a view of ``data.sensordata``)."""
+        return data.sensordata[self.sensors[name]]
+
+
+def heightfield_profile(model: mujoco.MjModel, name: str = "road") -> tuple[np.ndarray, np.ndarray]:
+    """World x of the heightfield's columns and the surface height along its first row, m.
+
+    Elevation = geom z + data·size[2] (MuJoCo's heightfield), data as the model stores it (float32).
+    """
+    field = model.hfield(name)
+    geom = model.geom(name)
+    rows, columns = int(field.nrow[0]), int(field.ncol[0])
+    half_length, _, scale, _ = (float(v) for v in field.size)
+    start = int(field.adr[0])
+    data = model.hfield_data[start : start + rows * columns].reshape(rows, columns)
+    heights = float(geom.pos[2]) + data[0].astype(float) * scale
+    x = float(geom.pos[0]) + np.linspace(-half_length, half_length, columns)
+    return x, heights
