@@ -271,12 +271,12 @@ def _set_cargo(spec: mujoco.MjSpec, truck: LoadedTruck) -> None:
         ],
     )
     block = spec.geom("cargo_block")
-    if mass == 0.0:
-        spec.delete(block)
-        return
     visual_height = max(height * mass / cargo_parameters.max_mass, CARGO_VISUAL_HEIGHT_MIN)
     block.size = [0.49 * length, 0.46 * BED_WIDTH, 0.5 * visual_height]
     block.pos = [0.0, 0.0, BED_FLOOR + 0.5 * visual_height]
+    if mass == 0.0:
+        # kept but unseen, so that every cargo mass gives models of one layout (as mujoco.batch needs)
+        block.rgba = [block.rgba[0], block.rgba[1], block.rgba[2], 0.0]
 
 
 def wheel_mass(axle: AxleParameters) -> float:

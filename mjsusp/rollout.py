@@ -1,0 +1,597 @@
+"""Instrumented rollouts of the MuJoCo truck: one run, or many at once on ``mujoco.batch.Batch``.
+
+Every physics step the loop reads the sensors at the step's start (``mj_step1``), sets every actuator's ctrl
+with one matrix product (:mod:`mjsusp.controller`), finishes the step (``mj_step2``) and copies the sensor
+readings and ``qacc`` into a preallocated chunk buffer: a consistent snapshot of the state at the step's start,
+its accelerations and its actuator forces. Recorders (:class:`ChunkRecorder`) receive every chunk of snapshots,
+every physics step included, and do the rest vectorised: the trace at the log rate, the statistics, and the
+energy ledger integrated at every physics step.
+
+Modes
+-----
+``linear``
+    The plant the LQR was designed on: constant speed, linear tire without lift-off, no actuator limits.
+``nonlinear``
+    Tire lift-off (the tire force is clipped at 0), the design's force limit (MuJoCo ``forcerange``) and power
+    limit (:func:`mjsusp.controller.limit_power`).
+
+Energy ledger (J)
+-----------------
+With v_mid = (v_k + v_{k+1})/2 over each step: suspension damper work b·v_k·v_mid·dt (MuJoCo's
+``qfrc_damper``·v_mid), actuator work F_k·v_mid·dt, tire damper work bt·(ż_u − ż_r)_k·(ż_u − ż_r)_mid·dt, and
+the road's work on the tires F_k·(z_r,k+1 − z_r,k): the tire force MuJoCo applies over step k (its road input is
+sampled at the step's middle) times the road's rise over the step. (Pairing the rise with the trapezoid of the
+forces at the step's ends instead leaves a first-order error: +3.4 % of the dissipated energy at 1 ms and
++1.7 % at 0.5 ms on the rough road, against 0.13 % and 0.07 % for this rule.) The balance
+
+    ΔE_mechanical + ΔE_tire_springs = W_road + W_actuators − W_suspension_dampers − W_tire_dampers
+
+(E_mechanical: MuJoCo's kinetic, gravity and joint-spring energy; E_tire = ½F_s²/kt of the tire springs) is
+reported as ``balance_residual``, its error as a fraction of the energy dissipated.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import json
+import math
+import os
+import platform
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import mujoco
+import numpy as np
+
+from mjsusp import __version__
+from mjsusp.controller import FeedbackLaw, feedback_law, limit_power
+from mjsusp.designs import ControllerDesign, load_design
+from mjsusp.mjcf import TruckModel, hub_rest_height
+from mjsusp.road import Road, make_road
+from mjsusp.vehicle import Vehicle
+
+MODES = ("linear", "nonlinear")
+TRACE_COLUMNS = (
+    "t", "x", "z_cg", "theta", "zdot_cg", "thetadot", "zddot_cg", "thetaddot", "zddot_sf", "zddot_sr",
+    "z_uf", "z_ur", "zdot_uf", "zdot_ur", "z_rf", "z_rr", "susp_defl_f", "susp_defl_r", "susp_vel_f",
+    "susp_vel_r", "tire_defl_f", "tire_defl_r", "tire_force_f", "tire_force_r", "act_force_f", "act_force_r",
+    "act_power_f", "act_power_r", "damper_power_f", "damper_power_r",
+)
+STATISTICS = (
+    "zddot_cg", "thetaddot", "zddot_sf", "zddot_sr", "susp_defl_f", "susp_defl_r", "tire_defl_f", "tire_defl_r",
+    "act_force_f", "act_force_r", "act_power_f", "act_power_r",
+)
+CHUNK_STEPS = 4096  # physics steps per recorder call
+ROAD_MARGIN = 1.0  # m of road beyond the front wheel's last position
+MAX_DEFLECTION = 1.0  # m: a suspension or tire deflection beyond this means the simulation diverged
+MAX_DT = 0.01  # s, the largest timestep accepted
+PROGRESS_STEPS = 50_000  # runs longer than this show a progress bar
+
+
+class SimulationDiverged(RuntimeError):
+    """The simulation blew up; the message names the time and the quantity."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """What to simulate.
+
+    Attributes
+    ----------
+    controller : str or ControllerDesign
+        A shipped design's name, a design TOML path, or a design.
+    cargo : float
+        Cargo the truck carries, kg.
+    road : str or Road
+        ``rough``, ``custom``, ``iso-A`` … ``iso-H``, a CSV path, or a Road.
+    speed : float
+        m/s.
+    duration : float
+        s.
+    mode : str
+        ``linear`` or ``nonlinear``.
+    vehicle : Vehicle
+        The truck.
+    seed : int or None
+        Seed of a generated road (None: 0).
+    dt : float
+        Physics timestep, s.
+    log_rate : float
+        Rows of the trace per second, Hz.
+    """
+
+    controller: str | ControllerDesign = "passive"
+    cargo: float = 0.0
+    road: str | Road = "rough"
+    speed: float = 20.0
+    duration: float = 10.0
+    mode: str = "linear"
+    vehicle: Vehicle = field(default_factory=Vehicle)
+    seed: int | None = None
+    dt: float = 0.001
+    log_rate: float = 100.0
+
+    def check(self) -> None:
+        """Raise ValueError naming the first bad value."""
+        for name in ("speed", "duration", "dt", "log_rate"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"{name.replace('_', '-')} must be a positive number, got {value!r}")
+        if self.mode not in MODES:
+            raise ValueError(f"mode must be linear or nonlinear, got {self.mode!r}")
+        if self.dt > MAX_DT:
+            raise ValueError(f"dt {self.dt:g} s is too large (at most {MAX_DT:g} s; 0.5-2 ms is right)")
+        every = 1.0 / (self.log_rate * self.dt)
+        if every < 1 - 1e-9 or abs(every - round(every)) > 1e-6:
+            raise ValueError(f"log-rate {self.log_rate:g} Hz must divide the physics rate {1 / self.dt:g} Hz")
+        if self.seed is not None and (not isinstance(self.seed, int) or self.seed < 0):
+            raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
+
+    @property
+    def nstep(self) -> int:
+        return int(round(self.duration / self.dt))
+
+    @property
+    def log_every(self) -> int:
+        return int(round(1.0 / (self.log_rate * self.dt)))
+
+    def design(self) -> ControllerDesign:
+        return self.controller if isinstance(self.controller, ControllerDesign) else load_design(self.controller)
+
+    def make_road(self) -> Road:
+        if isinstance(self.road, Road):
+            return self.road
+        length = self.speed * self.duration + self.vehicle.wheelbase + ROAD_MARGIN
+        return make_road(self.road, length, self.seed)
+
+
+@dataclass(frozen=True, eq=False)
+class PreparedRun:
+    """A run's compiled model, control law and precomputed road inputs."""
+
+    spec: RunSpec
+    design: ControllerDesign
+    truck_model: TruckModel
+    law: FeedbackLaw
+    road_start: np.ndarray  # (nstep + 1, 2): road under the front and rear wheel at each step's start, m
+    road_rate: np.ndarray  # (nstep, 2): mean road velocity over each step, m/s
+
+    @property
+    def nonlinear(self) -> bool:
+        return self.spec.mode == "nonlinear"
+
+
+def prepare(spec: RunSpec) -> PreparedRun:
+    """Check ``spec``, build the road, the truck model and the control law."""
+    spec.check()
+    design = spec.design()
+    truck = spec.vehicle.loaded(spec.cargo)
+    road = spec.make_road()
+    needed = spec.speed * spec.duration + truck.wheelbase
+    if road.length + 1e-9 < needed:
+        raise ValueError(f"road {road.name} is {road.length:g} m long, the run needs {needed:g} m")
+    nonlinear = spec.mode == "nonlinear"
+    truck_model = TruckModel.build(
+        truck,
+        road,
+        force_limit=design.force_limit if nonlinear else None,
+        tire_liftoff=nonlinear,
+        timestep=spec.dt,
+    )
+    t = spec.dt * np.arange(spec.nstep + 1)
+    front, rear = truck_model.wheel_x(spec.speed * t)
+    road_start = np.column_stack([truck_model.road_height(front), truck_model.road_height(rear)])
+    mid_front, mid_rear = truck_model.wheel_x(spec.speed * (t[:-1] + 0.5 * spec.dt))
+    road_mid = (truck_model.road_height(mid_front), truck_model.road_height(mid_rear))
+    road_rate = np.diff(road_start, axis=0) / spec.dt
+    law = feedback_law(
+        truck_model,
+        design,
+        (road_start[:-1, 0], road_start[:-1, 1]),
+        road_mid,
+        (road_rate[:, 0], road_rate[:, 1]),
+        apply_limits=nonlinear,
+    )
+    return PreparedRun(spec, design, truck_model, law, road_start, road_rate)
+
+
+@dataclass
+class Chunk:
+    """Snapshots ``start`` … ``start + n`` of one run (n + 1 rows; the first is the previous chunk's last).
+
+    ``sensordata`` (n + 1, nsensordata) and ``qacc`` (n + 1, nv) are the state at each step's start with its
+    accelerations and actuator forces; steps ``start`` … ``start + n − 1`` lie between them. ``columns`` are the
+    trace's quantities at every snapshot (:func:`snapshot_columns`).
+    """
+
+    start: int
+    sensordata: np.ndarray
+    qacc: np.ndarray
+    columns: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def size(self) -> int:
+        """Number of snapshots (steps + 1)."""
+        return self.sensordata.shape[0]
+
+
+class ChunkRecorder(Protocol):
+    """Receives every chunk of a run's physics steps."""
+
+    def record(self, run: PreparedRun, chunk: Chunk) -> None:
+        """Take one chunk (its ``columns`` are filled in)."""
+
+
+def snapshot_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
+    """The trace's quantities (DESIGN's fixed columns) at every snapshot of ``chunk``."""
+    tm, spec = run.truck_model, run.spec
+    truck = tm.truck
+    s, qacc = chunk.sensordata, chunk.qacc
+    n = s.shape[0]
+    index = np.arange(chunk.start, chunk.start + n)
+
+    def sensor(name: str, component: int = 0) -> np.ndarray:
+        return s[:, tm.sensors[name].start + component].copy()  # the buffer is reused by the next chunk
+
+    rest = hub_rest_height(truck)
+    theta, thetadot = sensor("pitch_pos"), sensor("pitch_vel")
+    zddot_cg, thetaddot = qacc[:, tm.heave.qvel], qacc[:, tm.pitch.qvel]
+    # a point of the chassis at x from the CG: z = z_cg + x·sin θ
+    rotational = np.cos(theta) * thetaddot - np.sin(theta) * thetadot**2
+    z_r = run.road_start[index]
+    columns = {
+        "t": index * spec.dt,
+        "x": sensor("drive_pos"),
+        "z_cg": sensor("heave_pos"),
+        "theta": theta,
+        "zdot_cg": sensor("heave_vel"),
+        "thetadot": thetadot,
+        "zddot_cg": zddot_cg,
+        "thetaddot": thetaddot,
+        "zddot_sf": zddot_cg + truck.cg_to_front * rotational,
+        "zddot_sr": zddot_cg - truck.cg_to_rear * rotational,
+    }
+    for axle, suffix in (("front", "f"), ("rear", "r")):
+        parameters = getattr(truck, axle)
+        z_u = sensor(f"wheel_{axle}_pos", 2) - rest
+        velocity = sensor(f"suspension_{axle}_vel")
+        force = sensor(f"actuator_{axle}_force")
+        columns[f"z_u{suffix}"] = z_u
+        columns[f"zdot_u{suffix}"] = sensor(f"wheel_{axle}_linvel", 2)
+        columns[f"z_r{suffix}"] = z_r[:, 0 if axle == "front" else 1]
+        columns[f"susp_defl_{suffix}"] = sensor(f"suspension_{axle}_pos")
+        columns[f"susp_vel_{suffix}"] = velocity
+        columns[f"tire_defl_{suffix}"] = z_u - columns[f"z_r{suffix}"]
+        columns[f"tire_force_{suffix}"] = sensor(f"tire_{axle}_force")
+        columns[f"act_force_{suffix}"] = force
+        columns[f"act_power_{suffix}"] = force * velocity
+        columns[f"damper_power_{suffix}"] = parameters.suspension_damping * velocity**2
+    return columns
+
+
+class TraceRecorder:
+    """The trace at the log rate: DESIGN's fixed columns, one row every ``log_every`` physics steps."""
+
+    def __init__(self) -> None:
+        self._rows: list[np.ndarray] = []
+
+    def record(self, run: PreparedRun, chunk: Chunk) -> None:
+        first = 0 if chunk.start == 0 else 1  # the first snapshot of a later chunk was the last of the previous
+        index = np.arange(chunk.start + first, chunk.start + chunk.sensordata.shape[0])
+        keep = index % run.spec.log_every == 0
+        if not keep.any():
+            return
+        columns = chunk.columns
+        offset = np.nonzero(keep)[0] + first
+        self._rows.append(np.column_stack([columns[name][offset] for name in TRACE_COLUMNS]))
+
+    def trace(self) -> np.ndarray:
+        """(rows, len(TRACE_COLUMNS))."""
+        return np.vstack(self._rows) if self._rows else np.empty((0, len(TRACE_COLUMNS)))
+
+
+class StatisticsRecorder:
+    """RMS and peak |value| of the main signals over every physics step; tire-force minimum and lift-off time."""
+
+    def __init__(self) -> None:
+        self._squares = dict.fromkeys(STATISTICS, 0.0)
+        self._peaks = dict.fromkeys(STATISTICS, 0.0)
+        self._count = 0
+        self._tire_min = [math.inf, math.inf]
+        self._liftoff_steps = [0, 0]
+
+    def record(self, run: PreparedRun, chunk: Chunk) -> None:
+        columns = chunk.columns
+        rows = slice(0, -1)  # each step once: its start snapshot
+        for name in STATISTICS:
+            values = columns[name][rows]
+            self._squares[name] += float(np.dot(values, values))
+            self._peaks[name] = max(self._peaks[name], float(np.max(np.abs(values), initial=0.0)))
+        for axle, suffix in enumerate("fr"):
+            force = columns[f"tire_force_{suffix}"][rows]
+            self._tire_min[axle] = min(self._tire_min[axle], float(np.min(force, initial=math.inf)))
+            self._liftoff_steps[axle] += int(np.count_nonzero(force <= 0.0))
+        self._count += chunk.sensordata.shape[0] - 1
+
+    def summary(self, dt: float) -> dict[str, Any]:
+        n = max(self._count, 1)
+        result: dict[str, Any] = {
+            "rms": {name: math.sqrt(self._squares[name] / n) for name in STATISTICS},
+            "peak": dict(self._peaks),
+        }
+        result["tire_force_min"] = {"front": self._tire_min[0], "rear": self._tire_min[1]}
+        result["liftoff_time"] = {"front": self._liftoff_steps[0] * dt, "rear": self._liftoff_steps[1] * dt}
+        return result
+
+
+class EnergyRecorder:
+    """The energy ledger, integrated at every physics step (see the module's docstring)."""
+
+    KEYS = ("damper_f", "damper_r", "tire_damper_f", "tire_damper_r", "actuator_f", "actuator_r", "road_f", "road_r")
+
+    def __init__(self) -> None:
+        self.work = dict.fromkeys(self.KEYS, 0.0)
+        self.tire_energy_start: float | None = None
+        self.tire_energy_end = 0.0
+
+    def record(self, run: PreparedRun, chunk: Chunk) -> None:
+        columns = chunk.columns
+        dt = run.spec.dt
+        steps = np.arange(chunk.start, chunk.start + chunk.sensordata.shape[0] - 1)
+        tm = run.truck_model
+        for axle, suffix in enumerate("fr"):
+            parameters = tm.truck.front if axle == 0 else tm.truck.rear
+            v = columns[f"susp_vel_{suffix}"]
+            v_mid = 0.5 * (v[:-1] + v[1:])
+            self.work[f"damper_{suffix}"] += parameters.suspension_damping * float(np.dot(v[:-1], v_mid)) * dt
+            self.work[f"actuator_{suffix}"] += float(np.dot(columns[f"act_force_{suffix}"][:-1], v_mid)) * dt
+            slip = columns[f"zdot_u{suffix}"][:-1] - run.road_rate[steps, axle]
+            slip_next = columns[f"zdot_u{suffix}"][1:] - run.road_rate[steps, axle]
+            force = columns[f"tire_force_{suffix}"]
+            in_contact = force[:-1] > 0.0
+            tire_damping = tm.tire_damping[axle]
+            self.work[f"tire_damper_{suffix}"] += (
+                tire_damping * float(np.dot(slip * in_contact, 0.5 * (slip + slip_next))) * dt
+            )
+            self.work[f"road_{suffix}"] += float(np.dot(force[:-1], np.diff(columns[f"z_r{suffix}"])))
+        energy = self._tire_spring_energy(run, columns)
+        if self.tire_energy_start is None:
+            self.tire_energy_start = float(energy[0])
+        self.tire_energy_end = float(energy[-1])
+
+    @staticmethod
+    def _tire_spring_energy(run: PreparedRun, columns: dict[str, np.ndarray]) -> np.ndarray:
+        """½·F_s²/kt of both tire springs at each snapshot (0 where a tire has lifted off), J."""
+        tm = run.truck_model
+        total = 0.0
+        for axle, suffix in enumerate("fr"):
+            kt = tm.tire_stiffness[axle]
+            spring = tm.tire_preload[axle] - kt * columns[f"tire_defl_{suffix}"]
+            if run.nonlinear:
+                spring = np.maximum(spring, 0.0)
+            total = total + 0.5 * spring**2 / kt
+        return np.asarray(total)
+
+
+@dataclass
+class RunResult:
+    """A finished run: the trace (rows at the log rate, DESIGN's columns) and its summary."""
+
+    spec: RunSpec
+    trace: np.ndarray
+    summary: dict[str, Any]
+
+    def column(self, name: str) -> np.ndarray:
+        return self.trace[:, TRACE_COLUMNS.index(name)]
+
+    def write(self, out_dir: str | Path) -> None:
+        """Write ``trace.csv`` and ``summary.json`` into ``out_dir``, each atomically."""
+        out_dir = Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        text = io.StringIO()
+        writer = csv.writer(text, lineterminator="\n")
+        writer.writerow(TRACE_COLUMNS)
+        writer.writerows([[f"{v:.10g}" for v in row] for row in self.trace])
+        write_atomically(out_dir / "trace.csv", text.getvalue())
+        write_atomically(out_dir / "summary.json", json.dumps(self.summary, indent=2) + "\n")
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "w") as stream:
+            stream.write(text)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def _initial_state(run: PreparedRun, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """Static equilibrium on the road's start, driving at the run's speed."""
+    mujoco.mj_resetData(model, data)
+    tm = run.truck_model
+    z_front, z_rear = run.road_start[0]
+    # the truck sits at equilibrium over the road under it: unsprung bodies and chassis lifted with the road
+    data.qpos[tm.heave.qpos] = (z_front * tm.truck.cg_to_rear + z_rear * tm.truck.cg_to_front) / tm.truck.wheelbase
+    data.qpos[tm.pitch.qpos] = math.atan((z_front - z_rear) / tm.truck.wheelbase)
+    data.qvel[tm.drive.qvel] = run.spec.speed
+
+
+def _check_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:
+    """Raise SimulationDiverged naming the first bad quantity and its time."""
+    tm, dt = run.truck_model, run.spec.dt
+    checks = {name: chunk.sensordata[:, tm.sensors[name].start] for name in ("suspension_front_pos", "suspension_rear_pos")}
+    checks["qacc"] = chunk.qacc
+    for name, values in checks.items():
+        values = values.reshape(values.shape[0], -1)
+        bad = ~np.isfinite(values).all(axis=1)
+        if name != "qacc":
+            bad |= np.abs(values).max(axis=1) > MAX_DEFLECTION
+        if bad.any():
+            row = int(np.argmax(bad))
+            value = values[row]
+            raise SimulationDiverged(
+                f"simulation diverged at t = {(chunk.start + row) * dt:.4f} s: {name} = "
+                f"{value[0] if value.size == 1 else value.tolist()!s} (dt {dt:g} s; try a smaller --dt)"
+            )
+    if warnings:
+        raise SimulationDiverged(
+            f"simulation diverged before t = {(chunk.start + chunk.sensordata.shape[0] - 1) * dt:.4f} s: "
+            f"MuJoCo raised {warnings} warning(s) (unstable accelerations; try a smaller --dt)"
+        )
+
+
+def run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None = None) -> tuple[float, float]:
+    """Step one run to its end, feeding every chunk to ``recorders``.
+
+    Returns the mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J.
+    """
+    model = run.truck_model.model
+    data = mujoco.MjData(model)
+    _initial_state(run, model, data)
+    nstep, law = run.spec.nstep, run.law
+    sens, ctrl = data.sensordata, data.ctrl
+    K, offset = law.K, law.offset
+    limits, velocity_columns, actuators = law.power_limits, law.velocity_columns, law.actuators
+    buffer = np.empty((CHUNK_STEPS + 1, model.nsensordata))
+    accelerations = np.empty((CHUNK_STEPS + 1, model.nv))
+    command = np.empty(model.nu)
+    step1, step2 = mujoco.mj_step1, mujoco.mj_step2
+
+    def set_command(step: int) -> None:
+        np.dot(K, sens, out=command)
+        np.add(command, offset[min(step, nstep - 1)], out=command)
+        if limits is not None:
+            command[actuators] = limit_power(command[actuators], sens[velocity_columns], limits)
+        ctrl[:] = command
+
+    def complete_snapshot(step: int) -> None:
+        """The state's position and velocity stages, its command, then the rest of mj_forward."""
+        step1(model, data)
+        set_command(step)
+        mujoco.mj_forward(model, data)
+
+    complete_snapshot(0)
+    energy_start = float(data.energy.sum())
+    buffer[0], accelerations[0] = sens, data.qacc
+    bar = _progress(nstep, progress)
+    start = 0
+    while start < nstep:
+        count = min(CHUNK_STEPS, nstep - start)
+        for j in range(count):
+            if j:  # at j = 0 complete_snapshot has done mj_step1 and set the command
+                step1(model, data)
+                set_command(start + j)
+            step2(model, data)
+            buffer[j] = sens
+            accelerations[j] = data.qacc
+        complete_snapshot(start + count)
+        buffer[count], accelerations[count] = sens, data.qacc
+        chunk = Chunk(start, buffer[: count + 1], accelerations[: count + 1])
+        _check_chunk(run, chunk, int(data.warning.number.sum()))
+        chunk.columns = snapshot_columns(run, chunk)
+        for recorder in recorders:
+            recorder.record(run, chunk)
+        buffer[0], accelerations[0] = buffer[count], accelerations[count]
+        start += count
+        if bar is not None:
+            bar.update(count)
+    if bar is not None:
+        bar.close()
+    return energy_start, float(data.energy.sum())
+
+
+def _progress(nstep: int, progress: bool | None):
+    if progress is False or (progress is None and nstep < PROGRESS_STEPS):
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=nstep, unit="step", unit_scale=True, desc="simulate", leave=False, disable=None)
+
+
+def versions() -> dict[str, str]:
+    """Versions of the package and of what it runs on."""
+    import control
+    import scipy
+
+    return {
+        "mjsusp": __version__,
+        "mujoco": mujoco.__version__,
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "control": control.__version__,
+        "python": platform.python_version(),
+    }
+
+
+def summarize(
+    run: PreparedRun,
+    statistics: StatisticsRecorder,
+    energy: EnergyRecorder,
+    mechanical: tuple[float, float],
+) -> dict[str, Any]:
+    """The run's summary: parameters, statistics, energy ledger with its balance residual, versions."""
+    spec, design = run.spec, run.design
+    work = energy.work
+    dissipated = work["damper_f"] + work["damper_r"] + work["tire_damper_f"] + work["tire_damper_r"]
+    stored = (mechanical[1] - mechanical[0]) + (energy.tire_energy_end - (energy.tire_energy_start or 0.0))
+    supplied = work["road_f"] + work["road_r"] + work["actuator_f"] + work["actuator_r"]
+    residual = (stored - (supplied - dissipated)) / dissipated if dissipated > 0 else 0.0
+    ledger = dict(work)
+    ledger.update(
+        mechanical_start=mechanical[0],
+        mechanical_end=mechanical[1],
+        tire_spring_start=energy.tire_energy_start,
+        tire_spring_end=energy.tire_energy_end,
+        dissipated=dissipated,
+        balance_residual=residual,
+    )
+    road = spec.road.name if isinstance(spec.road, Road) else str(spec.road)
+    return {
+        "controller": design.name,
+        "approach": design.approach,
+        "weights": design.weights.name if design.weights else None,
+        "design_cargo": design.design_cargo if design.approach != "passive" else None,
+        "variant": design.variant,
+        "cargo": spec.cargo,
+        "road": road,
+        "road_description": run.truck_model.road.description,
+        "speed": spec.speed,
+        "duration": spec.duration,
+        "mode": spec.mode,
+        "seed": 0 if spec.seed is None else spec.seed,
+        "dt": spec.dt,
+        "log_rate": spec.log_rate,
+        "vehicle": dataclasses.asdict(spec.vehicle),
+        "limits": {
+            "force": design.force_limit if run.nonlinear else None,
+            "power": list(design.power_limits) if run.nonlinear and design.power_limits else None,
+        },
+        "gain": run.law.gain.tolist(),
+        **statistics.summary(spec.dt),
+        "energy": ledger,
+        "versions": versions(),
+    }
+
+
+def simulate(spec: RunSpec, progress: bool | None = None) -> RunResult:
+    """Run one simulation and return its trace and summary.
+
+    Raises
+    ------
+    ValueError
+        For a bad spec (named in the message).
+    SimulationDiverged
+        With the time and the quantity that blew up.
+    """
+    run = prepare(spec)
+    trace, statistics, energy = TraceRecorder(), StatisticsRecorder(), EnergyRecorder()
+    mechanical = run_steps(run, (trace, statistics, energy), progress)
+    return RunResult(spec, trace.trace(), summarize(run, statistics, energy, mechanical))
