@@ -4,14 +4,22 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from mjsusp.vehicle import EQ_2_1_COUPLING_BAND, load_vehicle
 
 
 class UsageError(Exception):
     """A user mistake on the command line."""
+
+
+try:  # the numerical failure of a rollout (exit code 3)
+    from mjsusp.rollout import SimulationDiverged as SimulationFailed
+except ImportError:  # pragma: no cover - mujoco missing: every command that needs it fails on import anyway
+    SimulationFailed = RuntimeError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -82,12 +90,113 @@ def _cmd_gains(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_spec(args: argparse.Namespace):
+    from mjsusp.rollout import RunSpec
+
+    return RunSpec(
+        controller=args.controller,
+        cargo=args.cargo,
+        road=args.road,
+        speed=args.speed,
+        duration=args.duration,
+        mode=args.mode,
+        vehicle=load_vehicle(args.vehicle),
+        seed=args.seed,
+        dt=args.dt,
+        log_rate=args.log_rate,
+    )
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from mjsusp.rollout import simulate
+
+    spec = _run_spec(args)
+    _check_writable_dir(args.out)
+    result = simulate(spec)
+    result.write(args.out)
+    rms, energy = result.summary["rms"], result.summary["energy"]
+    print(
+        f"{result.summary['controller']} {spec.mode}, cargo {spec.cargo:g} kg, {result.summary['road']}: "
+        f"RMS heave acceleration {rms['zddot_cg']:.4g} m/s^2, pitch {rms['thetaddot']:.4g} rad/s^2; "
+        f"damper work {energy['damper_f'] + energy['damper_r']:.6g} J, actuator work "
+        f"{energy['actuator_f'] + energy['actuator_r']:.6g} J, balance residual {energy['balance_residual']:.2e}"
+    )
+    print(f"wrote {Path(args.out) / 'trace.csv'} and {Path(args.out) / 'summary.json'}")
+    return 0
+
+
+def _check_writable_dir(path: str) -> None:
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"--out {path} exists and is not a folder")
+    parent = folder if folder.exists() else next((p for p in folder.parents if p.exists()), Path("."))
+    if not os.access(parent, os.W_OK):
+        raise ValueError(f"--out {path} is not writable")
+
+
+def _cmd_mjcf(args: argparse.Namespace) -> int:
+    from mjsusp.mjcf import build_spec, to_xml
+    from mjsusp.rollout import write_atomically
+
+    spec = _run_spec(args)
+    spec.check()
+    truck = spec.vehicle.loaded(spec.cargo)
+    out = Path(args.out)
+    if out.is_dir() or not out.parent.exists() or not os.access(out.parent, os.W_OK):
+        raise ValueError(f"--out {args.out} is not a writable file path")
+    design = spec.design()
+    nonlinear = spec.mode == "nonlinear"
+    model_spec = build_spec(
+        truck,
+        spec.make_road(),
+        force_limit=design.force_limit if nonlinear else None,
+        tire_liftoff=nonlinear,
+        timestep=spec.dt,
+    )
+    write_atomically(out, to_xml(model_spec))
+    print(f"wrote {out} (open it with: python -m mujoco.viewer --mjcf={out})")
+    return 0
+
+
 def _cmd_errata(args: argparse.Namespace) -> int:
     from mjsusp.errata import ERRATA
 
     for item in ERRATA:
         print(f"{item.key} ({item.where})\n  printed: {item.printed}\n  correct: {item.correct}\n  {item.handling}")
     return 0
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"seed must be a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"seed must be a non-negative integer, got {text!r}")
+    return value
+
+
+def _add_run_arguments(parser: argparse.ArgumentParser, controller_required: bool) -> None:
+    parser.add_argument("--controller", required=controller_required, default="passive",
+                        help="a shipped design (passive, ride_quality_half, ...) or a design TOML file")
+    parser.add_argument("--cargo", type=_cargo, required=True, help="cargo mass, kg")
+    parser.add_argument("--road", required=True, help="rough, custom, iso-A ... iso-H, or a CSV file (x,z)")
+    parser.add_argument("--speed", type=_positive, default=20.0, help="m/s (default 20)")
+    parser.add_argument("--duration", type=_positive, default=180.0 if controller_required else 120.0, help="s")
+    parser.add_argument("--mode", choices=("linear", "nonlinear"), default="nonlinear" if controller_required else "linear",
+                        help="linear: the LQR's design plant; nonlinear: tire lift-off and the design's limits")
+    _add_vehicle(parser)
+    parser.add_argument("--seed", type=_seed, default=None, help="seed of a generated road (default 0)")
+    parser.add_argument("--dt", type=_positive, default=0.001, help="physics timestep, s (default 0.001)")
+    parser.add_argument("--log-rate", type=_positive, default=100.0, help="trace rows per second, Hz (default 100)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -121,6 +230,16 @@ def build_parser() -> argparse.ArgumentParser:
     gains.add_argument("--json", action="store_true")
     gains.set_defaults(run=_cmd_gains)
 
+    simulate = commands.add_parser("simulate", help="one rollout: DIR/trace.csv and DIR/summary.json")
+    _add_run_arguments(simulate, controller_required=True)
+    simulate.add_argument("--out", metavar="DIR", required=True)
+    simulate.set_defaults(run=_cmd_simulate)
+
+    mjcf = commands.add_parser("mjcf", help="write a self-contained MJCF model of the truck on its road")
+    _add_run_arguments(mjcf, controller_required=False)
+    mjcf.add_argument("--out", metavar="FILE.xml", required=True)
+    mjcf.set_defaults(run=_cmd_mjcf)
+
     errata = commands.add_parser("errata", help="the thesis's errata and how the package handles each")
     errata.set_defaults(run=_cmd_errata)
     return parser
@@ -132,6 +251,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         run: Callable[[argparse.Namespace], int] = args.run
         return run(args)
+    except SimulationFailed as error:
+        print(f"mjsusp: {error}", file=sys.stderr)
+        return 3
     except (UsageError, ValueError) as error:
         message = str(error).splitlines()[0] if str(error) else type(error).__name__
         if not message.startswith("mjsusp"):

@@ -23,8 +23,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from mjsusp.designs import ControllerDesign
+from mjsusp.linear import half_car
 from mjsusp.mjcf import TruckModel, hub_rest_height
 
 #: Sensors that give the half-car state, in the order of eq 6-23, with the component each reads.
@@ -101,9 +103,9 @@ def feedback_law(
 
     Parameters
     ----------
-    road_start : (front, rear) arrays (nstep,)
+    road_start : (front, rear) arrays, one entry a step
         Road heights under the wheels at each step's start, m (the controller's tire deflections).
-    road_mid, road_rate_mid : (front, rear) arrays (nstep,)
+    road_mid, road_rate_mid : (front, rear) arrays, one entry a step
         Road heights, m, and their rates, m/s, at each step's middle (the tire law's input).
     apply_limits : bool
         Whether the design's power limit applies (``nonlinear`` mode).
@@ -141,3 +143,32 @@ def limit_power(force: np.ndarray, velocity: np.ndarray, limits: np.ndarray) -> 
     """Clip |F| to P/|v| so that |F·v| ≤ P (arrays broadcast; force N, velocity m/s, limits W)."""
     bound = limits / np.maximum(np.abs(velocity), VELOCITY_EPSILON)
     return np.clip(force, -bound, bound)
+
+
+def sampled_spectral_radius(design: ControllerDesign, truck_model: TruckModel, dt: float) -> float:
+    """Spectral radius of the closed loop sampled every ``dt`` s (linear half car, control held over a step)."""
+    model = half_car(truck_model.truck)
+    n, m = model.A.shape[0], model.B.shape[1]
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = model.A, model.B
+    transition = scipy.linalg.expm(block * dt)
+    closed = transition[:n, :n] - transition[:n, n:] @ design.feedback_gain(truck_model.truck)
+    return float(np.max(np.abs(np.linalg.eigvals(closed))))
+
+
+def check_timestep(design: ControllerDesign, truck_model: TruckModel, dt: float) -> None:
+    """Refuse a timestep at which the sampled closed loop is unstable (the run would diverge).
+
+    Raises
+    ------
+    ValueError
+        Naming the design, the timestep, the spectral radius and the fastest closed-loop pole.
+    """
+    radius = sampled_spectral_radius(design, truck_model, dt)
+    if radius >= 1.0:
+        model = half_car(truck_model.truck)
+        fastest = np.max(np.abs(np.linalg.eigvals(model.A - model.B @ design.feedback_gain(truck_model.truck))))
+        raise ValueError(
+            f"dt {dt:g} s is too large for {design.name}: the sampled closed loop is unstable (spectral radius "
+            f"{radius:.3g}; fastest closed-loop pole {fastest:.0f} rad/s); use a smaller --dt"
+        )

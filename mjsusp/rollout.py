@@ -32,6 +32,7 @@ reported as ``balance_residual``, its error as a fraction of the energy dissipat
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import io
@@ -40,7 +41,7 @@ import math
 import os
 import platform
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -49,7 +50,7 @@ import mujoco
 import numpy as np
 
 from mjsusp import __version__
-from mjsusp.controller import FeedbackLaw, feedback_law, limit_power
+from mjsusp.controller import FeedbackLaw, check_timestep, feedback_law, limit_power
 from mjsusp.designs import ControllerDesign, load_design
 from mjsusp.mjcf import TruckModel, hub_rest_height
 from mjsusp.road import Road, make_road
@@ -158,8 +159,8 @@ class PreparedRun:
     design: ControllerDesign
     truck_model: TruckModel
     law: FeedbackLaw
-    road_start: np.ndarray  # (nstep + 1, 2): road under the front and rear wheel at each step's start, m
-    road_rate: np.ndarray  # (nstep, 2): mean road velocity over each step, m/s
+    road_start: np.ndarray  # (nstep + 2, 2): road under the front and rear wheel at each step's start, m
+    road_rate: np.ndarray  # (nstep + 1, 2): mean road velocity over each step, m/s
 
     @property
     def nonlinear(self) -> bool:
@@ -183,7 +184,9 @@ def prepare(spec: RunSpec) -> PreparedRun:
         tire_liftoff=nonlinear,
         timestep=spec.dt,
     )
-    t = spec.dt * np.arange(spec.nstep + 1)
+    check_timestep(design, truck_model, spec.dt)
+    # one step beyond the run, so that the last snapshot's command has its road input too
+    t = spec.dt * np.arange(spec.nstep + 2)
     front, rear = truck_model.wheel_x(spec.speed * t)
     road_start = np.column_stack([truck_model.road_height(front), truck_model.road_height(rear)])
     mid_front, mid_rear = truck_model.wheel_x(spec.speed * (t[:-1] + 0.5 * spec.dt))
@@ -407,6 +410,9 @@ def write_atomically(path: Path, text: str) -> None:
     try:
         with os.fdopen(handle, "w") as stream:
             stream.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)  # mkstemp's 0600 would hide results from other users
         os.replace(temporary, path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
@@ -448,11 +454,28 @@ def _check_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:
         )
 
 
+@contextlib.contextmanager
+def mujoco_warnings_collected() -> Iterator[list[str]]:
+    """Collect MuJoCo's warnings (which it would print to stderr) into a list while the block runs."""
+    messages: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda message: messages.append(str(message).strip()))
+    try:
+        yield messages
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
 def run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None = None) -> tuple[float, float]:
     """Step one run to its end, feeding every chunk to ``recorders``.
 
     Returns the mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J.
     """
+    with mujoco_warnings_collected():
+        return _run_steps(run, recorders, progress)
+
+
+def _run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None) -> tuple[float, float]:
     model = run.truck_model.model
     data = mujoco.MjData(model)
     _initial_state(run, model, data)
@@ -467,7 +490,7 @@ def run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bo
 
     def set_command(step: int) -> None:
         np.dot(K, sens, out=command)
-        np.add(command, offset[min(step, nstep - 1)], out=command)
+        np.add(command, offset[step], out=command)
         if limits is not None:
             command[actuators] = limit_power(command[actuators], sens[velocity_columns], limits)
         ctrl[:] = command

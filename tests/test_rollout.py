@@ -1,0 +1,177 @@
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from mjsusp.designs import load_design
+from mjsusp.road import Road
+from mjsusp.rollout import (
+    TRACE_COLUMNS,
+    EnergyRecorder,
+    RunSpec,
+    SimulationDiverged,
+    StatisticsRecorder,
+    TraceRecorder,
+    prepare,
+    run_steps,
+    simulate,
+)
+from mjsusp.vehicle import GRAVITY, Vehicle
+
+
+def flat_road(length=300.0):
+    return Road("flat", np.zeros(int(length / 0.05) + 1))
+
+
+@pytest.fixture(scope="module")
+def rough_runs():
+    """Passive and ride_quality_half on the rough road, 9 t, 30 s, linear and nonlinear."""
+    return {
+        (c, m): simulate(RunSpec(controller=c, cargo=9000.0, road="rough", duration=30.0, mode=m, seed=3))
+        for c in ("passive", "ride_quality_half", "ride_quality_quarter")
+        for m in ("linear", "nonlinear")
+    }
+
+
+def test_trace_has_the_fixed_columns_at_the_log_rate(rough_runs):
+    result = rough_runs[("passive", "linear")]
+    assert result.trace.shape == (3001, len(TRACE_COLUMNS))
+    np.testing.assert_allclose(result.column("t"), np.arange(3001) * 0.01, atol=1e-12)
+    np.testing.assert_allclose(result.column("x"), 20.0 * result.column("t"), rtol=1e-6, atol=1e-6)
+    assert np.all(np.isfinite(result.trace))
+    summary = result.summary
+    for key in ("damper_f", "damper_r", "tire_damper_f", "tire_damper_r", "actuator_f", "actuator_r", "balance_residual"):
+        assert key in summary["energy"]
+    assert summary["seed"] == 3 and summary["versions"]["mujoco"] == "4.0.1"
+
+
+@pytest.mark.parametrize("controller", ["passive", "ride_quality_half", "ride_quality_quarter"])
+@pytest.mark.parametrize("mode", ["linear", "nonlinear"])
+def test_energy_balance_closes(rough_runs, controller, mode):
+    energy = rough_runs[(controller, mode)].summary["energy"]
+    assert abs(energy["balance_residual"]) < 0.01
+    assert energy["damper_f"] > 0 and energy["damper_r"] > 0 and energy["tire_damper_f"] > 0
+    if controller == "passive":
+        assert energy["actuator_f"] == energy["actuator_r"] == 0.0
+
+
+def test_damper_power_is_dissipation_and_matches_the_ledger(rough_runs):
+    result = rough_runs[("passive", "linear")]
+    assert np.all(result.column("damper_power_f") >= 0)
+    # the ledger integrates every step; the 100 Hz rows give nearly the same integral
+    logged = np.trapezoid(result.column("damper_power_f"), result.column("t"))
+    assert logged == pytest.approx(result.summary["energy"]["damper_f"], rel=0.03)
+
+
+def test_ride_quality_lowers_heave_acceleration(rough_runs):
+    passive = rough_runs[("passive", "nonlinear")].summary["rms"]["zddot_cg"]
+    for controller in ("ride_quality_half", "ride_quality_quarter"):
+        active = rough_runs[(controller, "nonlinear")].summary["rms"]["zddot_cg"]
+        assert active < 0.7 * passive, (controller, active, passive)
+
+
+@pytest.mark.parametrize("controller", ["ride_quality_half", "ride_quality_quarter", "heavily_road_holding_half"])
+def test_actuator_force_is_minus_g_x_of_the_logged_state(controller):
+    """Linear mode: the logged actuator force equals −G·x rebuilt from the trace's own columns."""
+    spec = RunSpec(controller=controller, cargo=4500.0, road="iso-C", duration=5.0, mode="linear", seed=1,
+                   dt=0.0005 if "heavily" in controller else 0.001)
+    result = simulate(spec)
+    truck = Vehicle().loaded(4500.0)
+    gain = load_design(controller).feedback_gain(truck)
+    c = result.column
+    x = np.column_stack([c("susp_defl_f"), c("thetadot"), c("tire_defl_f"), c("zdot_uf"),
+                         c("susp_defl_r"), c("zdot_cg"), c("tire_defl_r"), c("zdot_ur")])
+    expected = -x @ gain.T
+    force = np.column_stack([c("act_force_f"), c("act_force_r")])
+    scale = np.abs(expected).max()
+    assert scale > 100.0
+    np.testing.assert_allclose(force, expected, atol=1e-6 * scale)
+
+
+def test_rest_on_a_flat_road():
+    for cargo in (0.0, 18000.0):
+        result = simulate(RunSpec(controller="ride_quality_half", cargo=cargo, road=flat_road(), duration=3.0))
+        truck = Vehicle().loaded(cargo)
+        for name in ("susp_defl_f", "susp_defl_r", "tire_defl_f", "tire_defl_r", "z_cg", "theta", "act_force_f"):
+            assert np.abs(result.column(name)).max() < 1e-6, name
+        front, rear = truck.static_axle_loads
+        np.testing.assert_allclose(result.column("tire_force_f"), front, rtol=1e-6)
+        np.testing.assert_allclose(result.column("tire_force_r"), rear, rtol=1e-6)
+        assert front + rear == pytest.approx(
+            (truck.sprung_mass + truck.front.unsprung_mass + truck.rear.unsprung_mass) * GRAVITY)
+
+
+def test_same_seed_same_trace_other_seed_other_road():
+    spec = RunSpec(controller="road_holding_half", cargo=0.0, road="rough", duration=3.0, seed=5)
+    first, second = simulate(spec), simulate(spec)
+    np.testing.assert_array_equal(first.trace, second.trace)
+    other = simulate(dataclasses.replace(spec, seed=6))
+    assert not np.allclose(first.column("z_rf"), other.column("z_rf"))
+
+
+def test_rear_wheel_meets_the_road_a_wheelbase_later():
+    spec = RunSpec(controller="passive", cargo=9000.0, road="custom", duration=25.0, speed=20.0)
+    result = simulate(spec)
+    t, front, rear = result.column("t"), result.column("z_rf"), result.column("z_rr")
+    delay = Vehicle().wheelbase / 20.0
+    hit_front = t[np.argmax(front > 0.01)]
+    hit_rear = t[np.argmax(rear > 0.01)]
+    assert hit_rear - hit_front == pytest.approx(delay, abs=0.011)
+    assert 19.0 < hit_front < 20.5  # the custom road's first bump after ~20 s at 20 m/s
+
+
+def test_liftoff_only_in_nonlinear_mode():
+    bumpy = Road("bump", np.concatenate([np.zeros(2000), 0.25 * np.ones(40), np.zeros(8000)]))
+    linear = simulate(RunSpec(controller="passive", cargo=0.0, road=bumpy, duration=15.0, mode="linear"))
+    nonlinear = simulate(RunSpec(controller="passive", cargo=0.0, road=bumpy, duration=15.0, mode="nonlinear"))
+    assert linear.summary["tire_force_min"]["front"] < 0 < nonlinear.summary["liftoff_time"]["front"]
+    assert nonlinear.summary["tire_force_min"]["front"] == 0.0
+    assert abs(nonlinear.summary["energy"]["balance_residual"]) < 0.02
+
+
+def test_force_and_power_limits_hold_in_nonlinear_mode():
+    result = simulate(RunSpec(controller="ride_quality_quarter", cargo=18000.0, road="custom", duration=40.0,
+                              mode="nonlinear"))
+    design = load_design("ride_quality_quarter")
+    for axle, suffix in enumerate("fr"):
+        force, power = result.column(f"act_force_{suffix}"), result.column(f"act_power_{suffix}")
+        assert np.abs(force).max() <= design.force_limit + 1e-6
+        assert np.abs(power).max() <= design.power_limits[axle] * (1 + 1e-9)
+    assert result.summary["peak"]["act_power_r"] == pytest.approx(design.power_limits[1], rel=1e-6)
+
+
+def test_divergence_is_reported_with_time_and_quantity():
+    run = prepare(RunSpec(controller="ride_quality_half", cargo=0.0, road="rough", duration=5.0, mode="linear"))
+    broken = dataclasses.replace(run, law=dataclasses.replace(run.law, K=run.law.K * 300.0))
+    with pytest.raises(SimulationDiverged, match=r"diverged at t = \d+\.\d+ s: \w+"):
+        run_steps(broken, (TraceRecorder(), StatisticsRecorder(), EnergyRecorder()))
+
+
+@pytest.mark.parametrize(
+    "changes, named",
+    [
+        ({"duration": 0.0}, "duration"),
+        ({"speed": -3.0}, "speed"),
+        ({"mode": "fast"}, "mode"),
+        ({"dt": 0.05}, "dt"),
+        ({"dt": 0.005, "controller": "heavily_road_holding_half"}, "too large"),
+        ({"log_rate": 333.0}, "log-rate"),
+        ({"controller": "comfy"}, "unknown controller"),
+        ({"road": "iso-Z"}, "iso-Z"),
+        ({"cargo": 20000.0}, "cargo"),
+    ],
+)
+def test_bad_spec_raises_value_error(changes, named):
+    spec = dataclasses.replace(RunSpec(duration=2.0), **changes)
+    with pytest.raises(ValueError, match=named):
+        prepare(spec)
+
+
+def test_summary_json_round_trip(tmp_path, rough_runs):
+    result = rough_runs[("ride_quality_half", "linear")]
+    result.write(tmp_path / "out")
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["energy"]["actuator_f"] == pytest.approx(result.summary["energy"]["actuator_f"])
+    header = (tmp_path / "out" / "trace.csv").read_text().splitlines()[0]
+    assert header.split(",") == list(TRACE_COLUMNS)
