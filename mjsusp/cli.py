@@ -6,6 +6,7 @@ import argparse
 import json
 import os
 import sys
+import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -126,12 +127,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _check_writable_dir(path: str) -> None:
+    """Make the output folder now and try a file in it, so that a run is not lost at the end."""
     folder = Path(path)
-    if folder.exists() and not folder.is_dir():
-        raise ValueError(f"--out {path} exists and is not a folder")
-    parent = folder if folder.exists() else next((p for p in folder.parents if p.exists()), Path("."))
-    if not os.access(parent, os.W_OK):
-        raise ValueError(f"--out {path} is not writable")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as error:
+        raise ValueError(f"--out {path} is not writable ({error.strerror})") from None
 
 
 def _cmd_mjcf(args: argparse.Namespace) -> int:
@@ -142,8 +145,9 @@ def _cmd_mjcf(args: argparse.Namespace) -> int:
     spec.check()
     truck = spec.vehicle.loaded(spec.cargo)
     out = Path(args.out)
-    if out.is_dir() or not out.parent.exists() or not os.access(out.parent, os.W_OK):
-        raise ValueError(f"--out {args.out} is not a writable file path")
+    if out.is_dir():
+        raise ValueError(f"--out {args.out} is a folder, not a file")
+    _check_writable_dir(str(out.parent))
     design = spec.design()
     nonlinear = spec.mode == "nonlinear"
     model_spec = build_spec(
@@ -254,6 +258,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SimulationFailed as error:
         print(f"mjsusp: {error}", file=sys.stderr)
         return 3
+    except OSError as error:  # a file the user named cannot be read or written
+        print(f"mjsusp: {error.strerror}: {error.filename}", file=sys.stderr)
+        return 2
     except (UsageError, ValueError) as error:
         message = str(error).splitlines()[0] if str(error) else type(error).__name__
         if not message.startswith("mjsusp"):

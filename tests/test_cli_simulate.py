@@ -1,0 +1,95 @@
+import json
+
+import mujoco
+import numpy as np
+import pytest
+
+from mjsusp.rollout import TRACE_COLUMNS
+
+
+def write_road(path, x, z):
+    path.write_text("x,z\n" + "".join(f"{a},{b}\n" for a, b in zip(x, z)))
+    return path
+
+
+def test_simulate_writes_trace_and_summary(cli, tmp_path):
+    out = tmp_path / "run"
+    result = cli("simulate", "--controller", "ride_quality_half", "--cargo", "9000", "--road", "iso-B",
+                 "--speed", "20", "--duration", "4", "--seed", "2", "--log-rate", "50", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    lines = (out / "trace.csv").read_text().splitlines()
+    assert lines[0].split(",") == list(TRACE_COLUMNS)
+    assert len(lines) == 1 + 201
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["controller"] == "ride_quality_half" and summary["seed"] == 2 and summary["road"] == "iso-B"
+    assert abs(summary["energy"]["balance_residual"]) < 0.01
+
+
+def test_simulate_csv_road_and_vehicle_file(cli, tmp_path):
+    x = np.arange(0.0, 200.0, 0.1)
+    road = write_road(tmp_path / "road.csv", x, 0.02 * np.sin(2 * np.pi * x / 10.0) * (x > 20))
+    vehicle = tmp_path / "truck.toml"
+    vehicle.write_text("[rear]\nsuspension_damping = 30000.0\n")
+    out = tmp_path / "run"
+    result = cli("simulate", "--controller", "passive", "--cargo", "0", "--road", str(road), "--speed", "15",
+                 "--duration", "10", "--vehicle", str(vehicle), "--mode", "linear", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["vehicle"]["rear"]["suspension_damping"] == 30000.0 and summary["road"] == str(road)
+
+
+@pytest.mark.parametrize(
+    "road_text, named",
+    [
+        ("x,z\n0,0\n1,nan\n2,0\n", "not finite"),
+        ("x,z\n0,0\n2,0\n1,0\n", "increasing"),
+        ("x,z\n0,0\n50,0\n", "run needs"),
+        ("a,b\n0,0\n1,0\n", "header"),
+    ],
+)
+def test_bad_road_file_exits_2_and_writes_nothing(cli, tmp_path, road_text, named):
+    road = tmp_path / "road.csv"
+    road.write_text(road_text)
+    out = tmp_path / "run"
+    result = cli("simulate", "--controller", "passive", "--cargo", "0", "--road", str(road), "--duration", "10",
+                 "--out", str(out))
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1 and named in result.stderr, result.stderr
+    assert not (out / "trace.csv").exists() and not (out / "summary.json").exists()
+
+
+@pytest.mark.parametrize(
+    "args, named",
+    [
+        (["--controller", "comfy"], "comfy"),
+        (["--duration", "0"], "duration"),
+        (["--speed", "-2"], "speed"),
+        (["--road", "/nonexistent/road.csv"], "does not exist"),
+        (["--controller", "/nonexistent/design.toml"], "not found"),
+        (["--dt", "0.005", "--controller", "heavily_road_holding_half"], "too large"),
+        (["--seed", "-1"], "seed"),
+        (["--out", "/proc/mjsusp-out"], "not writable"),
+    ],
+)
+def test_bad_simulate_input_exits_2(cli, tmp_path, args, named):
+    base = {"--controller": "passive", "--cargo": "0", "--road": "rough", "--duration": "2",
+            "--out": str(tmp_path / "run")}
+    for key, value in zip(args[::2], args[1::2]):
+        base[key] = value
+    argv = [item for pair in base.items() for item in pair]
+    result = cli("simulate", *argv)
+    assert result.returncode == 2, result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and named in result.stderr, result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_mjcf_writes_a_model_the_viewer_opens(cli, tmp_path):
+    out = tmp_path / "truck.xml"
+    result = cli("mjcf", "--cargo", "4500", "--road", "custom", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    model = mujoco.MjModel.from_xml_path(str(out))
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data)
+    assert model.hfield_ncol[0] > 40000 and not data.warning.number.any()
+    assert {model.camera(i).name for i in range(model.ncam)} >= {"side", "chase"}
+    assert cli("mjcf", "--cargo", "-1", "--road", "rough", "--out", str(out)).returncode == 2
