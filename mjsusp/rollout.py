@@ -2,8 +2,8 @@
 
 Every physics step the loop reads the sensors at the step's start (``mj_step1``), sets every actuator's ctrl
 with one matrix product (:mod:`mjsusp.controller`), finishes the step (``mj_step2``) and copies the sensor
-readings and ``qacc`` into a preallocated chunk buffer: a consistent snapshot of the state at the step's start,
-its accelerations and its actuator forces. Recorders (:class:`ChunkRecorder`) receive every chunk of snapshots,
+readings into a preallocated chunk buffer: a consistent snapshot of the state at the step's start, its
+accelerations (frame-acceleration sensors, equal to ``qacc``) and its actuator forces. Recorders (:class:`ChunkRecorder`) receive every chunk of snapshots,
 every physics step included, and do the rest vectorised: the trace at the log rate, the statistics, and the
 energy ledger integrated at every physics step.
 
@@ -35,6 +35,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import dataclasses
+import functools
 import io
 import json
 import math
@@ -148,7 +149,27 @@ class RunSpec:
         if isinstance(self.road, Road):
             return self.road
         length = self.speed * self.duration + self.vehicle.wheelbase + ROAD_MARGIN
-        return make_road(self.road, length, self.seed)
+        if self.road.lower().endswith(".csv"):
+            return make_road(self.road, length, self.seed)  # a file may change between runs: read it each time
+        return _generated_road(self.road, length, self.seed)
+
+
+def clear_caches() -> None:
+    """Forget the generated roads and compiled models kept for reuse."""
+    _generated_road.cache_clear()
+    _truck_model.cache_clear()
+
+
+@functools.lru_cache(maxsize=16)
+def _generated_road(name: str, length: float, seed: int | None) -> Road:
+    """A generated road, made once for all the runs that ask for it (roads are deterministic in their seed)."""
+    return make_road(name, length, seed)
+
+
+@functools.lru_cache(maxsize=32)
+def _truck_model(truck, road: Road, force_limit: float | None, tire_liftoff: bool, timestep: float) -> TruckModel:
+    """The compiled truck, shared by the runs that differ only in their controller (an MjModel is read-only)."""
+    return TruckModel.build(truck, road, force_limit=force_limit, tire_liftoff=tire_liftoff, timestep=timestep)
 
 
 @dataclass(frozen=True, eq=False)
@@ -177,13 +198,7 @@ def prepare(spec: RunSpec) -> PreparedRun:
     if road.length + 1e-9 < needed:
         raise ValueError(f"road {road.name} is {road.length:g} m long, the run needs {needed:g} m")
     nonlinear = spec.mode == "nonlinear"
-    truck_model = TruckModel.build(
-        truck,
-        road,
-        force_limit=design.force_limit if nonlinear else None,
-        tire_liftoff=nonlinear,
-        timestep=spec.dt,
-    )
+    truck_model = _truck_model(truck, road, design.force_limit if nonlinear else None, nonlinear, spec.dt)
     check_timestep(design, truck_model, spec.dt)
     # one step beyond the run, so that the last snapshot's command has its road input too
     t = spec.dt * np.arange(spec.nstep + 2)
@@ -207,14 +222,13 @@ def prepare(spec: RunSpec) -> PreparedRun:
 class Chunk:
     """Snapshots ``start`` … ``start + n`` of one run (n + 1 rows; the first is the previous chunk's last).
 
-    ``sensordata`` (n + 1, nsensordata) and ``qacc`` (n + 1, nv) are the state at each step's start with its
-    accelerations and actuator forces; steps ``start`` … ``start + n − 1`` lie between them. ``columns`` are the
-    trace's quantities at every snapshot (:func:`snapshot_columns`).
+    ``sensordata`` (n + 1, nsensordata) is the state at each step's start with its accelerations and actuator
+    forces; steps ``start`` … ``start + n − 1`` lie between them. ``columns`` are the trace's quantities at every
+    snapshot (:func:`snapshot_columns`).
     """
 
     start: int
     sensordata: np.ndarray
-    qacc: np.ndarray
     columns: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
@@ -234,7 +248,7 @@ def snapshot_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
     """The trace's quantities (DESIGN's fixed columns) at every snapshot of ``chunk``."""
     tm, spec = run.truck_model, run.spec
     truck = tm.truck
-    s, qacc = chunk.sensordata, chunk.qacc
+    s = chunk.sensordata
     n = s.shape[0]
     index = np.arange(chunk.start, chunk.start + n)
 
@@ -243,7 +257,9 @@ def snapshot_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
 
     rest = hub_rest_height(truck)
     theta, thetadot = sensor("pitch_pos"), sensor("pitch_vel")
-    zddot_cg, thetaddot = qacc[:, tm.heave.qvel], qacc[:, tm.pitch.qvel]
+    # frame accelerations of the CG in the world frame (framelinacc carries −gravity; pitch turns about −y)
+    zddot_cg = sensor("chassis_linacc", 2) + tm.model.opt.gravity[2]
+    thetaddot = -sensor("chassis_angacc", 1)
     # a point of the chassis at x from the CG: z = z_cg + x·sin θ
     rotational = np.cos(theta) * thetaddot - np.sin(theta) * thetadot**2
     z_r = run.road_start[index]
@@ -433,12 +449,11 @@ def _initial_state(run: PreparedRun, model: mujoco.MjModel, data: mujoco.MjData)
 def _check_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:
     """Raise SimulationDiverged naming the first bad quantity and its time."""
     tm, dt = run.truck_model, run.spec.dt
-    checks = {name: chunk.sensordata[:, tm.sensors[name].start] for name in ("suspension_front_pos", "suspension_rear_pos")}
-    checks["qacc"] = chunk.qacc
+    checks = {name: chunk.sensordata[:, tm.sensors[name]] for name in ("suspension_front_pos", "suspension_rear_pos")}
+    checks["sensordata"] = chunk.sensordata
     for name, values in checks.items():
-        values = values.reshape(values.shape[0], -1)
         bad = ~np.isfinite(values).all(axis=1)
-        if name != "qacc":
+        if name != "sensordata":
             bad |= np.abs(values).max(axis=1) > MAX_DEFLECTION
         if bad.any():
             row = int(np.argmax(bad))
@@ -480,20 +495,22 @@ def _run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: b
     data = mujoco.MjData(model)
     _initial_state(run, model, data)
     nstep, law = run.spec.nstep, run.law
-    sens, ctrl = data.sensordata, data.ctrl
+    sens, ctrl = data.sensordata, data.ctrl  # views: MjData's attribute access is not free
     K, offset = law.K, law.offset
-    limits, velocity_columns, actuators = law.power_limits, law.velocity_columns, law.actuators
+    # the power limit element by element: on two numbers, Python floats beat numpy's call overhead
+    limited = []
+    if law.power_limits is not None:
+        limited = list(zip(law.actuators.tolist(), law.velocity_columns.tolist(), law.power_limits.tolist()))
     buffer = np.empty((CHUNK_STEPS + 1, model.nsensordata))
-    accelerations = np.empty((CHUNK_STEPS + 1, model.nv))
-    command = np.empty(model.nu)
-    step1, step2 = mujoco.mj_step1, mujoco.mj_step2
+    step1, step2, dot, add, copysign = mujoco.mj_step1, mujoco.mj_step2, np.dot, np.add, math.copysign
 
     def set_command(step: int) -> None:
-        np.dot(K, sens, out=command)
-        np.add(command, offset[step], out=command)
-        if limits is not None:
-            command[actuators] = limit_power(command[actuators], sens[velocity_columns], limits)
-        ctrl[:] = command
+        dot(K, sens, out=ctrl)
+        add(ctrl, offset[step], out=ctrl)
+        for actuator, column, limit in limited:
+            force, velocity = ctrl[actuator], sens[column]
+            if abs(force * velocity) > limit:
+                ctrl[actuator] = copysign(limit / abs(velocity), force)
 
     def complete_snapshot(step: int) -> None:
         """The state's position and velocity stages, its command, then the rest of mj_forward."""
@@ -503,7 +520,7 @@ def _run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: b
 
     complete_snapshot(0)
     energy_start = float(data.energy.sum())
-    buffer[0], accelerations[0] = sens, data.qacc
+    buffer[0] = sens
     bar = _progress(nstep, progress)
     start = 0
     while start < nstep:
@@ -511,18 +528,22 @@ def _run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: b
         for j in range(count):
             if j:  # at j = 0 complete_snapshot has done mj_step1 and set the command
                 step1(model, data)
-                set_command(start + j)
+                dot(K, sens, out=ctrl)  # set_command, inlined: this is the hot loop
+                add(ctrl, offset[start + j], out=ctrl)
+                for actuator, column, limit in limited:
+                    force, velocity = ctrl[actuator], sens[column]
+                    if abs(force * velocity) > limit:
+                        ctrl[actuator] = copysign(limit / abs(velocity), force)
             step2(model, data)
             buffer[j] = sens
-            accelerations[j] = data.qacc
         complete_snapshot(start + count)
-        buffer[count], accelerations[count] = sens, data.qacc
-        chunk = Chunk(start, buffer[: count + 1], accelerations[: count + 1])
+        buffer[count] = sens
+        chunk = Chunk(start, buffer[: count + 1])
         _check_chunk(run, chunk, int(data.warning.number.sum()))
         chunk.columns = snapshot_columns(run, chunk)
         for recorder in recorders:
             recorder.record(run, chunk)
-        buffer[0], accelerations[0] = buffer[count], accelerations[count]
+        buffer[0] = buffer[count]
         start += count
         if bar is not None:
             bar.update(count)
@@ -618,3 +639,113 @@ def simulate(spec: RunSpec, progress: bool | None = None) -> RunResult:
     trace, statistics, energy = TraceRecorder(), StatisticsRecorder(), EnergyRecorder()
     mechanical = run_steps(run, (trace, statistics, energy), progress)
     return RunResult(spec, trace.trace(), summarize(run, statistics, energy, mechanical))
+
+
+def _batch_key(spec: RunSpec) -> tuple:
+    """Runs with equal keys share a road and a step count, so one ``mujoco.batch.Batch`` can step them."""
+    road = id(spec.road) if isinstance(spec.road, Road) else spec.road
+    return (road, spec.seed, spec.speed, spec.duration, spec.dt, spec.mode, spec.log_rate, spec.vehicle.wheelbase)
+
+
+def simulate_many(
+    specs: Sequence[RunSpec], nthread: int = 0, progress: bool | None = None
+) -> list[RunResult]:
+    """Run many simulations at once on ``mujoco.batch.Batch``; results in the order of ``specs``.
+
+    Runs that share road, speed, duration, timestep and mode are stepped together, each on its own model
+    (``Batch.set_models``: cargo masses and gains differ per run); the control law is evaluated for all of them
+    with one numpy call per step. Each result is the same as :func:`simulate` gives for its spec.
+
+    Parameters
+    ----------
+    nthread : int
+        Threads of the batch (0: all CPUs).
+    """
+    groups: dict[tuple, list[int]] = {}
+    for index, spec in enumerate(specs):
+        groups.setdefault(_batch_key(spec), []).append(index)
+    results: list[RunResult | None] = [None] * len(specs)
+    for indices in groups.values():
+        runs = [prepare(specs[i]) for i in indices]
+        for i, result in zip(indices, _simulate_batch(runs, nthread, progress)):
+            results[i] = result
+    return results  # type: ignore[return-value]
+
+
+def _simulate_batch(runs: list[PreparedRun], nthread: int, progress: bool | None) -> list[RunResult]:
+    recorders = [(TraceRecorder(), StatisticsRecorder(), EnergyRecorder()) for _ in runs]
+    with mujoco_warnings_collected():
+        mechanical = _run_batch(runs, recorders, nthread, progress)
+    return [
+        RunResult(run.spec, trace.trace(), summarize(run, statistics, energy, mech))
+        for run, (trace, statistics, energy), mech in zip(runs, recorders, mechanical)
+    ]
+
+
+def _run_batch(
+    runs: list[PreparedRun], recorders: list[tuple[ChunkRecorder, ...]], nthread: int, progress: bool | None
+) -> list[tuple[float, float]]:
+    """Step the runs together; feed each run's chunks to its recorders; return each run's mechanical energies."""
+    import mujoco.batch
+
+    models = [run.truck_model.model for run in runs]
+    model = models[0]
+    nsim, nstep = len(runs), runs[0].spec.nstep
+    batch = mujoco.batch.Batch(model, nsim, nthread=nthread, persistent=True)
+    batch.set_models(models)
+    qpos, qvel, ctrl = batch.bind("qpos"), batch.bind("qvel"), batch.bind("ctrl")
+    sens, energy = batch.bind("sensordata"), batch.bind("energy")
+    data = mujoco.MjData(model)
+    for i, run in enumerate(runs):
+        _initial_state(run, models[i], data)
+        qpos[i], qvel[i] = data.qpos, data.qvel
+    K = np.stack([run.law.K for run in runs])
+    offsets = np.stack([run.law.offset for run in runs])
+    actuators, velocity_columns = runs[0].law.actuators, runs[0].law.velocity_columns
+    power = np.array([run.law.power_limits if run.law.power_limits is not None else [np.inf] * 2 for run in runs])
+    any_limit = bool(np.isfinite(power).any())
+    acceleration_columns = np.repeat(model.sensor_needstage == mujoco.mjtStage.mjSTAGE_ACC, model.sensor_dim)
+    buffer = np.empty((nsim, CHUNK_STEPS + 1, model.nsensordata))
+    command_buffer = np.empty((nsim, model.nu))
+
+    def command(step: int) -> None:
+        u = command_buffer
+        np.matmul(K, sens[:, :, None], out=u[:, :, None])
+        np.add(u, offsets[:, step], out=u)
+        if any_limit:  # |F·v| ≤ P, as controller.limit_power (P = ∞ where the run has no limit)
+            u[:, actuators] = limit_power(u[:, actuators], sens[:, velocity_columns], power)
+        ctrl[:] = u
+
+    batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
+    command(0)
+    batch.forward()  # mj_forward with the first command: the first snapshot complete
+    energy_start = energy.sum(axis=1).copy()
+    buffer[:, 0] = sens
+    bar = _progress(nstep * nsim, progress)
+    start = 0
+    while start < nstep:
+        count = min(CHUNK_STEPS, nstep - start)
+        for j in range(count):
+            if j:
+                command(start + j)
+            batch.step(stage=mujoco.mjtStage.mjSTAGE_VEL)
+            # after the step: position and velocity sensors of the new state, the rest of the step's start
+            buffer[:, j + 1] = sens
+            buffer[:, j, acceleration_columns] = sens[:, acceleration_columns]
+        command(start + count)
+        batch.forward()
+        buffer[:, count] = sens
+        for i, run in enumerate(runs):
+            chunk = Chunk(start, buffer[i, : count + 1])
+            _check_chunk(run, chunk, 0)
+            chunk.columns = snapshot_columns(run, chunk)
+            for recorder in recorders[i]:
+                recorder.record(run, chunk)
+        buffer[:, 0] = buffer[:, count]
+        start += count
+        if bar is not None:
+            bar.update(count * nsim)
+    if bar is not None:
+        bar.close()
+    energy_end = energy.sum(axis=1)
+    return [(float(a), float(b)) for a, b in zip(energy_start, energy_end)]

@@ -192,6 +192,7 @@
     <framequat name="chassis_quat" objtype="site" objname="cg"/>
     <framelinvel name="chassis_linvel" objtype="site" objname="cg"/>
     <framelinacc name="chassis_linacc" objtype="site" objname="cg"/>
+    <frameangacc name="chassis_angacc" objtype="site" objname="cg"/>
     <accelerometer name="mount_front_accelerometer" site="mount_front"/>
     <accelerometer name="mount_rear_accelerometer" site="mount_rear"/>
     <framelinvel name="mount_front_linvel" objtype="site" objname="mount_front"/>
