@@ -9,6 +9,7 @@ import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from mjsusp.errors import SimulationDiverged
 from mjsusp.vehicle import EQ_2_1_COUPLING_BAND, load_vehicle
 
 
@@ -16,10 +17,6 @@ class UsageError(Exception):
     """A user mistake on the command line."""
 
 
-try:  # the numerical failure of a rollout (exit code 3)
-    from mjsusp.rollout import SimulationDiverged as SimulationFailed
-except ImportError:  # pragma: no cover - mujoco missing: every command that needs it fails on import anyway
-    SimulationFailed = RuntimeError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -254,7 +251,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         run: Callable[[argparse.Namespace], int] = args.run
         return run(args)
-    except SimulationFailed as error:
+    except SimulationDiverged as error:  # a numerical failure: exit code 3
         print(f"mjsusp: {error}", file=sys.stderr)
         return 3
     except OSError as error:  # a file the user named cannot be read or written

@@ -53,6 +53,7 @@ import numpy as np
 from mjsusp import __version__
 from mjsusp.controller import FeedbackLaw, check_timestep, feedback_law, limit_power
 from mjsusp.designs import ControllerDesign, load_design
+from mjsusp.errors import SimulationDiverged
 from mjsusp.mjcf import TruckModel, hub_rest_height
 from mjsusp.road import Road, make_road
 from mjsusp.vehicle import Vehicle
@@ -73,10 +74,6 @@ ROAD_MARGIN = 1.0  # m of road beyond the front wheel's last position
 MAX_DEFLECTION = 1.0  # m: a suspension or tire deflection beyond this means the simulation diverged
 MAX_DT = 0.01  # s, the largest timestep accepted
 PROGRESS_STEPS = 50_000  # runs longer than this show a progress bar
-
-
-class SimulationDiverged(RuntimeError):
-    """The simulation blew up; the message names the time and the quantity."""
 
 
 @dataclass(frozen=True)
