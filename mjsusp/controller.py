@@ -3,14 +3,24 @@
 The half-car state x of eq 6-23 is read from the MuJoCo model's sensors at every physics step (after
 ``mj_step1``, so it is the state at the step's start): suspension deflections about static equilibrium from the
 suspension joints, tire deflections as hub height minus the road height under the wheel, velocities from the
-joint and frame-velocity sensors. x is an affine function of ``sensordata`` and of the road under the wheels,
-so the whole control law is one matrix product and one precomputed offset per step:
+joint and frame-velocity sensors. x is an affine function of the sensors and of the road under the wheels, so
+every actuator's ctrl is two matrix products and one precomputed offset per step:
 
-    ctrl = K·sensordata + offset[k]
+    ctrl_k = K·sensordata_k + K_previous·sensordata_{k−1} + offset[k]
 
-where the tire rows of K are zero and their offsets are the tire law's road input (kt·z_road + bt·ż_road + the
-static load, sampled at the middle of the step), and the suspension rows hold −G·S (S selects x from the
-sensors) with offsets +G·[road heights in x3 and x7].
+Velocities at the middle of the step
+------------------------------------
+MuJoCo's semi-implicit Euler step updates velocities first and positions with the new velocities, so the
+positions of a step's start are those of its instant t_k while its velocities lag by half a step:
+v(t_k) ≈ v_k + (v_k − v_{k−1})/2. Every velocity-dependent force the rollout applies itself takes that
+centred velocity: the state feedback, the suspension dampers (the ``damper_*`` motors; the joints' own damping
+is zero in a rollout's model, ``mjcf.build_spec(damping="control")``) and the tire dampers (in the tire
+actuators' ctrl). The tire springs take the road height at t_k, like the positions. Against the linear model
+(ride_quality_half, 9 t, ISO C road, 20 s, 1 ms) this brings the heave-acceleration NRMSE from 10.7 % (MuJoCo's
+own implicit damping, step-start velocities, road at mid-step) to 0.3 %; see ``mjsusp validate``.
+
+Rows of the law: suspension motors −G·S (S selects x from the sensors) with offsets +G·[road heights in x3 and
+x7]; dampers −b·v; tires −bt·ż_u with offsets kt·z_road + bt·ż_road + the static load.
 
 Limits (``nonlinear`` mode only, when the design turns them on): the force limit is MuJoCo's ``forcerange`` on
 the suspension motors; the power limit |F·v| ≤ P (v the suspension velocity at the step's start) is enforced by
@@ -63,16 +73,27 @@ def half_car_state(
     return x
 
 
+#: Velocity sensors (the components the law reads), whose readings lag half a step.
+VELOCITY_SENSORS: tuple[tuple[str, int], ...] = (
+    ("pitch_vel", 0),
+    ("heave_vel", 0),
+    ("suspension_front_vel", 0),
+    ("suspension_rear_vel", 0),
+    ("wheel_front_linvel", 2),
+    ("wheel_rear_linvel", 2),
+)
+
+
 @dataclass(frozen=True, eq=False)
 class FeedbackLaw:
-    """ctrl = K·sensordata + offset[k] for every actuator, and the power limit.
+    """ctrl_k = K·sensordata_k + K_previous·sensordata_{k−1} + offset[k] for every actuator, and the power limit.
 
     Attributes
     ----------
-    K : numpy.ndarray
+    K, K_previous : numpy.ndarray
         (nu, nsensordata).
     offset : numpy.ndarray
-        (nstep, nu): the road's part of every actuator's ctrl at each step, N.
+        (nstep + 1, nu): the road's part of every actuator's ctrl at each step, N.
     gain : numpy.ndarray
         G (2 × 8) on the half-car state of the truck it is applied to.
     power_limits : numpy.ndarray or None
@@ -84,6 +105,7 @@ class FeedbackLaw:
     """
 
     K: np.ndarray
+    K_previous: np.ndarray
     offset: np.ndarray
     gain: np.ndarray
     power_limits: np.ndarray | None
@@ -91,52 +113,58 @@ class FeedbackLaw:
     actuators: np.ndarray
 
 
+def _column(truck_model: TruckModel, sensor: str, component: int = 0) -> int:
+    return truck_model.sensors[sensor].start + component
+
+
 def feedback_law(
     truck_model: TruckModel,
     design: ControllerDesign,
-    road_start: tuple[np.ndarray, np.ndarray],
-    road_mid: tuple[np.ndarray, np.ndarray],
-    road_rate_mid: tuple[np.ndarray, np.ndarray],
+    road: tuple[np.ndarray, np.ndarray],
+    road_rate: tuple[np.ndarray, np.ndarray],
     apply_limits: bool,
 ) -> FeedbackLaw:
-    """The control law of ``design`` on ``truck_model`` over precomputed road inputs.
+    """The control law of ``design`` on ``truck_model`` (built with ``damping="control"``) over the road inputs.
 
     Parameters
     ----------
-    road_start : (front, rear) arrays, one entry a step
-        Road heights under the wheels at each step's start, m (the controller's tire deflections).
-    road_mid, road_rate_mid : (front, rear) arrays, one entry a step
-        Road heights, m, and their rates, m/s, at each step's middle (the tire law's input).
+    road : (front, rear) arrays, one entry a step
+        Road heights under the wheels at each step's start, m.
+    road_rate : (front, rear) arrays, one entry a step
+        Mean road velocity under the wheels over each step, m/s.
     apply_limits : bool
         Whether the design's power limit applies (``nonlinear`` mode).
     """
-    model = truck_model.model
-    gain = design.feedback_gain(truck_model.truck)
-    selection = state_selection(truck_model)
+    model, truck = truck_model.model, truck_model.truck
+    gain = design.feedback_gain(truck)
     suspension = np.array([truck_model.actuator_front, truck_model.actuator_rear])
+    dampers = (truck_model.damper_front, truck_model.damper_rear)
     tires = (truck_model.tire_front, truck_model.tire_rear)
-    nstep = road_start[0].size
-    K = np.zeros((model.nu, model.nsensordata))
-    K[suspension] = -gain @ selection
-    offset = np.zeros((nstep, model.nu))
-    rest = hub_rest_height(truck_model.truck)
+    law = np.zeros((model.nu, model.nsensordata))  # on the sensors with centred velocities
+    law[suspension] = -gain @ state_selection(truck_model)
+    offset = np.zeros((road[0].size, model.nu))
+    rest = hub_rest_height(truck)
     # −G·x with x3 = s3 − (z_rf + rest), x7 = s7 − (z_rr + rest)
-    for state, road in zip(TIRE_DEFLECTION_STATES, road_start):
-        offset[:, suspension] += np.outer(road + rest, gain[:, state])
-    for axle, tire in enumerate(tires):
-        kt, bt, preload = (
-            truck_model.tire_stiffness[axle],
-            truck_model.tire_damping[axle],
-            truck_model.tire_preload[axle],
-        )
-        offset[:, tire] = kt * road_mid[axle] + bt * road_rate_mid[axle] + preload
+    for state, height in zip(TIRE_DEFLECTION_STATES, road):
+        offset[:, suspension] += np.outer(height + rest, gain[:, state])
+    for axle, name in enumerate(("front", "rear")):
+        parameters = truck.front if axle == 0 else truck.rear
+        law[dampers[axle], _column(truck_model, f"suspension_{name}_vel")] = -parameters.suspension_damping
+        kt, bt = truck_model.tire_stiffness[axle], truck_model.tire_damping[axle]
+        law[tires[axle], _column(truck_model, f"wheel_{name}_linvel", 2)] = -bt
+        offset[:, tires[axle]] = kt * road[axle] + bt * road_rate[axle] + truck_model.tire_preload[axle]
+    velocity = np.zeros(model.nsensordata)
+    velocity[[_column(truck_model, name, component) for name, component in VELOCITY_SENSORS]] = 1.0
+    # centred velocity 1.5·v_k − 0.5·v_{k−1} on the velocity columns, positions as they are
+    K = law + 0.5 * law * velocity
+    K_previous = -0.5 * law * velocity
     limits = None
     if apply_limits and design.power_limits is not None and design.approach != "passive":
         limits = np.asarray(design.power_limits, dtype=float)
     velocity_columns = np.array(
-        [truck_model.sensors["suspension_front_vel"].start, truck_model.sensors["suspension_rear_vel"].start]
+        [_column(truck_model, "suspension_front_vel"), _column(truck_model, "suspension_rear_vel")]
     )
-    return FeedbackLaw(K, offset, gain, limits, velocity_columns, suspension)
+    return FeedbackLaw(K, K_previous, offset, gain, limits, velocity_columns, suspension)
 
 
 def limit_power(force: np.ndarray, velocity: np.ndarray, limits: np.ndarray) -> np.ndarray:

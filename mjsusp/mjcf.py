@@ -41,6 +41,7 @@ from mjsusp.vehicle import GRAVITY, AxleParameters, LoadedTruck
 DEFAULT_HUB_DROP = 0.0
 TABLE_1_2_HUB_DROP = 0.6  # m, CG height above the hubs (Table 1.2: AC = BD), for the complex model
 ACTUATOR_FORCE_LIMIT = 70000.0  # N, the thesis's actuator code
+DAMPING_MODES = ("joint", "control")
 TIRE_FORCE_CEILING = 1e10  # N, upper end of the tire's force range when lift-off is modelled
 ROAD_HALF_WIDTH = 2.0  # m, heightfield half-width along y
 ROAD_BASE = 0.2  # m, heightfield base thickness below its lowest point
@@ -58,7 +59,13 @@ BED_WIDTH = 2.4  # m, cargo block width (y) for its roll and yaw inertia, which 
 BED_FLOOR = 0.15  # m above the CG, top of the bed (visual)
 CARGO_VISUAL_HEIGHT_MIN = 0.02  # m
 HEADBOARD_SHARE = 0.45  # headboard height / bed height (visual)
-RIM_SHARE, SPOKE_SHARE = 0.6, 0.53  # rim radius and spoke half-length / wheel radius (visual)
+RIM_SHARE, SPOKE_SHARE = 0.6, 0.3  # rim radius and spoke half-length (hub to rim edge) / wheel radius (visual)
+SLAB_LENGTH = 4.5  # m, concrete slabs of the road's texture (visual)
+VISUAL_CG_HEIGHT = TABLE_1_2_HUB_DROP  # m, the body is drawn as if its CG were this high above the hubs
+CAMERA_TARGET_HEIGHT = 1.3  # m above the road, where the cameras look (the body's middle)
+SIDE_CAMERA = (0.0, -10.5, 2.0)  # m, side camera from the truck's middle at the road (x, y, z)
+CHASE_CAMERA = (-11.0, -5.0, 4.5)  # m, chase camera from the truck's middle at the road
+CHASE_TARGET_AHEAD = 2.5  # m, the chase camera looks this far ahead of the truck's middle
 FRONT_OVERHANG = 1.45  # m ahead of the front axle (frame rails, visual)
 REAR_OVERHANG = 1.8  # m behind the rear axle (frame rails, visual)
 
@@ -78,6 +85,7 @@ def build_spec(
     tire_liftoff: bool = False,
     timestep: float = 0.001,
     hub_drop: float = DEFAULT_HUB_DROP,
+    damping: str = "joint",
 ) -> mujoco.MjSpec:
     """The truck carrying its cargo on ``road``, as an MjSpec edited from the template scene.
 
@@ -95,7 +103,15 @@ def build_spec(
         Physics timestep, s.
     hub_drop : float
         Height of the pitch axis (the CG) above the hubs, m; 0 by default (see ``DEFAULT_HUB_DROP``).
+    damping : str
+        ``"joint"``: the suspension dampers are the joints' ``damping`` and the tire dampers the tire actuators'
+        velocity bias, which MuJoCo integrates itself (a model complete on its own, for the viewer).
+        ``"control"``: both are zero in the model and the rollout applies them (the ``damper_*`` motors and the
+        tire actuators' ctrl) with the velocity at the middle of the step, as it applies its state feedback:
+        see :mod:`mjsusp.controller` for why.
     """
+    if damping not in DAMPING_MODES:
+        raise ValueError(f"damping must be one of {', '.join(DAMPING_MODES)}, got {damping!r}")
     if force_limit is not None and not force_limit > 0:
         raise ValueError(f"force limit must be positive or None, got {force_limit!r}")
     if not timestep > 0:
@@ -105,10 +121,10 @@ def build_spec(
     _set_sprung_body(spec, truck, road, hub_drop)
     _set_cargo(spec, truck)
     for axle in AXLES:
-        _set_axle(spec, truck, axle, hub_drop)
-    _set_tires(spec, truck, tire_liftoff)
+        _set_axle(spec, truck, axle, hub_drop, damping == "joint")
+    _set_tires(spec, truck, tire_liftoff, damping == "joint")
     _set_active_suspension(spec, force_limit)
-    _set_visual_layout(spec, truck)
+    _set_visual_layout(spec, truck, hub_drop)
     _set_road(spec, road)
     _set_view(spec, truck, road, hub_drop)
     return spec
@@ -122,10 +138,17 @@ def build_model(
     tire_liftoff: bool = False,
     timestep: float = 0.001,
     hub_drop: float = DEFAULT_HUB_DROP,
+    damping: str = "joint",
 ) -> mujoco.MjModel:
     """The compiled model of :func:`build_spec`."""
     spec = build_spec(
-        truck, road, force_limit=force_limit, tire_liftoff=tire_liftoff, timestep=timestep, hub_drop=hub_drop
+        truck,
+        road,
+        force_limit=force_limit,
+        tire_liftoff=tire_liftoff,
+        timestep=timestep,
+        hub_drop=hub_drop,
+        damping=damping,
     )
     return spec.compile()
 
@@ -196,7 +219,7 @@ _SPEC_FIELDS = {
     "joint": {"pos": "pos", "axis": "axis", "stiffness": "stiffness", "damping": "damping", "springref": "springref"},
     "geom": {"pos": "pos", "size": "size"},
     "site": {"pos": "pos", "size": "size"},
-    "camera": {"pos": "pos"},
+    "camera": {"pos": "pos", "quat": "quat"},
     "general": {"gear": "gear", "gainprm": "gainprm", "biasprm": "biasprm", "forcerange": "forcerange"},
     "hfield": {"size": "size"},
 }
@@ -273,7 +296,6 @@ def _set_cargo(spec: mujoco.MjSpec, truck: LoadedTruck) -> None:
     block = spec.geom("cargo_block")
     visual_height = max(height * mass / cargo_parameters.max_mass, CARGO_VISUAL_HEIGHT_MIN)
     block.size = [0.49 * length, 0.46 * BED_WIDTH, 0.5 * visual_height]
-    block.pos = [0.0, 0.0, BED_FLOOR + 0.5 * visual_height]
     if mass == 0.0:
         # kept but unseen, so that every cargo mass gives models of one layout (as mujoco.batch needs)
         block.rgba = [block.rgba[0], block.rgba[1], block.rgba[2], 0.0]
@@ -285,7 +307,7 @@ def wheel_mass(axle: AxleParameters) -> float:
     return min(disc, WHEEL_MASS_SHARE_MAX * axle.unsprung_mass)
 
 
-def _set_axle(spec: mujoco.MjSpec, truck: LoadedTruck, axle: str, hub_drop: float) -> None:
+def _set_axle(spec: mujoco.MjSpec, truck: LoadedTruck, axle: str, hub_drop: float, joint_damping: bool) -> None:
     """One unsprung body (axle + wheel) and its suspension joint, in equilibrium at qpos = 0."""
     parameters = axle_parameters(truck, axle)
     spec.frame(f"{axle}_axle_frame").pos = [axle_x(truck, axle), 0.0, 0.0]
@@ -305,7 +327,7 @@ def _set_axle(spec: mujoco.MjSpec, truck: LoadedTruck, axle: str, hub_drop: floa
 
     joint = spec.joint(f"suspension_{axle}")
     joint.stiffness = [parameters.suspension_stiffness, 0.0, 0.0]  # linear spring: no polynomial terms
-    joint.damping = [parameters.suspension_damping, 0.0, 0.0]
+    joint.damping = [parameters.suspension_damping if joint_damping else 0.0, 0.0, 0.0]
     # The joint's axis is the chassis's −z (q = deflection). Its spring force along q, −k·(q − springref), must
     # push the axle down (along +q) with the sprung share's weight at q = 0: k·springref = Ms_axle·g.
     joint.springref = sprung_share(truck, axle) * GRAVITY / parameters.suspension_stiffness
@@ -314,21 +336,29 @@ def _set_axle(spec: mujoco.MjSpec, truck: LoadedTruck, axle: str, hub_drop: floa
 
 
 def _set_wheel_visuals(spec: mujoco.MjSpec, axle: str, radius: float) -> None:
-    """Tire, rim and spoke geoms of ``axle``'s wheel scaled to its radius (m); widths kept."""
+    """Tire, rim and spoke geoms of ``axle``'s wheel scaled to its radius (m); widths kept.
+
+    The spoke runs from the hub outwards on one side only, so that the wheel's turning reads at video rates.
+    """
     for side in ("left", "right"):
         tire, rim, spoke = (spec.geom(f"{part}_{axle}_{side}") for part in ("tire", "rim", "spoke"))
         tire.size = [radius, tire.size[1], 0.0]
         rim.size = [RIM_SHARE * radius, rim.size[1], 0.0]
         spoke.size = [SPOKE_SHARE * radius, spoke.size[1], spoke.size[2]]
+        spoke.pos = [SPOKE_SHARE * radius, spoke.pos[1], spoke.pos[2]]
 
 
-def _set_tires(spec: mujoco.MjSpec, truck: LoadedTruck, liftoff: bool) -> None:
-    """The tire spring-dampers: F = ctrl − kt·length − bt·velocity, clipped at 0 when lift-off is modelled."""
+def _set_tires(spec: mujoco.MjSpec, truck: LoadedTruck, liftoff: bool, velocity_bias: bool) -> None:
+    """The tire spring-dampers: F = ctrl − kt·length − bt·velocity, clipped at 0 when lift-off is modelled.
+
+    Without ``velocity_bias`` the damping term is left to the ctrl (``damping="control"``).
+    """
     for axle in AXLES:
         parameters = axle_parameters(truck, axle)
         actuator = spec.actuator(f"tire_{axle}")
         actuator.gainprm = _padded([1.0])
-        actuator.biasprm = _padded([0.0, -parameters.tire_stiffness, -parameters.tire_damping])
+        bt = parameters.tire_damping if velocity_bias else 0.0
+        actuator.biasprm = _padded([0.0, -parameters.tire_stiffness, -bt])
         actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
         actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE if liftoff else mujoco.mjtLimited.mjLIMITED_FALSE
         actuator.forcerange = [0.0, TIRE_FORCE_CEILING]
@@ -347,25 +377,65 @@ def _set_active_suspension(spec: mujoco.MjSpec, force_limit: float | None) -> No
             actuator.forcerange = [-force_limit, force_limit]
 
 
-def _set_visual_layout(spec: mujoco.MjSpec, truck: LoadedTruck) -> None:
-    """Frame rails from rear to front overhang, and the bed over the cargo CG (visual only)."""
+def _set_visual_layout(spec: mujoco.MjSpec, truck: LoadedTruck, hub_drop: float) -> None:
+    """The body drawn ``VISUAL_CG_HEIGHT`` above the hubs; rails, cab, bed and cargo placed for the truck (visual).
+
+    Moves only geoms, frames without bodies and cameras: no mass, inertia or joint changes.
+    """
     cargo_parameters = truck.vehicle.cargo
-    front_end = truck.cg_to_front + FRONT_OVERHANG
-    rear_end = -truck.cg_to_rear - REAR_OVERHANG
+    lift = VISUAL_CG_HEIGHT - hub_drop  # the body frame's height above the pitch axis (chassis origin)
+    spec.frame("body_frame").pos = [0.0, 0.0, lift]
+    spec.frame("cab_frame").pos = [truck.cg_to_front, 0.0, 0.0]
+    spec.frame("rear_body_frame").pos = [-truck.cg_to_rear, 0.0, 0.0]
+    front_end, rear_end = _body_ends(truck)
     rails = spec.geom("frame_rails")
     rails.pos = [0.5 * (front_end + rear_end), 0.0, rails.pos[2]]
     rails.size = [0.5 * (front_end - rear_end), rails.size[1], rails.size[2]]
 
     spec.frame("bed_frame").pos = [cargo_parameters.cg_from_rear_axle - truck.cg_to_rear, 0.0, 0.0]
     half_length = 0.5 * cargo_parameters.bed_length
-    bed = spec.geom("bed")
-    bed.size = [half_length, bed.size[1], bed.size[2]]
+    for name in ("bed", "bed_side_left", "bed_side_right"):
+        board = spec.geom(name)
+        board.size = [half_length, board.size[1], board.size[2]]
     headboard = spec.geom("headboard")
     headboard.size = [headboard.size[0], headboard.size[1], 0.5 * HEADBOARD_SHARE * cargo_parameters.bed_height]
     headboard.pos = [half_length - headboard.size[0], 0.0, BED_FLOOR + headboard.size[2]]
     for side in ("left", "right"):
         light = spec.geom(f"tail_light_{side}")
         light.pos = [-half_length - light.size[0], light.pos[1], light.pos[2]]
+    block = spec.geom("cargo_block")  # in the cargo body (at the pitch axis's height): on the bed as drawn
+    block.pos = [0.0, 0.0, lift + BED_FLOOR + block.size[2]]
+    _set_cameras(spec, truck, hub_drop)
+
+
+def _body_ends(truck: LoadedTruck) -> tuple[float, float]:
+    """x of the bumper and of the frame's rear end from the CG, m."""
+    return truck.cg_to_front + FRONT_OVERHANG, -truck.cg_to_rear - REAR_OVERHANG
+
+
+def _set_cameras(spec: mujoco.MjSpec, truck: LoadedTruck, hub_drop: float) -> None:
+    """``side`` and ``chase`` placed from the truck's middle and aimed at its body (chassis frame, m)."""
+    front_end, rear_end = _body_ends(truck)
+    middle = 0.5 * (front_end + rear_end)
+    road = -(hub_rest_height(truck) + hub_drop)  # the road's height in the chassis frame at rest
+    target = np.array([middle, 0.0, road + CAMERA_TARGET_HEIGHT])
+    for name, offset, ahead in (("side", SIDE_CAMERA, 0.0), ("chase", CHASE_CAMERA, CHASE_TARGET_AHEAD)):
+        position = np.array([middle + offset[0], offset[1], road + offset[2]])
+        camera = spec.camera(name)
+        camera.pos = position
+        camera.alt.type = mujoco.mjtOrientation.mjORIENTATION_QUAT
+        camera.quat = _look_at(position, target + [ahead, 0.0, 0.0])
+
+
+def _look_at(position: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The quaternion of a camera at ``position`` looking at ``target``, the image's up towards +z."""
+    forward = (target - position) / np.linalg.norm(target - position)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    rotation = np.column_stack([right, np.cross(right, forward), -forward])  # MuJoCo's camera looks along −z
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, rotation.ravel())
+    return quat
 
 
 def road_elevation(road: Road) -> tuple[float, float, np.ndarray]:
@@ -391,6 +461,16 @@ def _set_road(spec: mujoco.MjSpec, road: Road) -> None:
     ground = spec.geom("ground")
     ground.pos = [road.x0 + 0.5 * road.length, 0.0, lowest - GROUND_DROP]
     ground.size = [0.5 * road.length + GROUND_MARGIN, GROUND_HALF_WIDTH, ground.size[2]]
+    _set_road_texture(spec, road)
+
+
+def _set_road_texture(spec: mujoco.MjSpec, road: Road) -> None:
+    """The concrete texture (2 × 2 slabs) repeated along the road so that slabs are about ``SLAB_LENGTH`` long.
+
+    The repeat count is a whole number, so that XML (which prints it with 6 digits) keeps it exactly.
+    """
+    repeats = max(1, round(road.length / (2.0 * SLAB_LENGTH)))
+    spec.material("concrete").texrepeat = [float(repeats), 1.0]
 
 
 def _set_view(spec: mujoco.MjSpec, truck: LoadedTruck, road: Road, hub_drop: float) -> None:
@@ -454,14 +534,14 @@ class TruckModel:
     road : Road
     drive, heave, pitch, suspension_front, suspension_rear : JointAddress
         Joint addresses (drive m along x, heave m, pitch rad nose-up, suspension deflections m).
-    actuator_front, actuator_rear, tire_front, tire_rear : int
+    actuator_front, actuator_rear, damper_front, damper_rear, tire_front, tire_rear : int
         Actuator ids.
     sensors : dict[str, slice]
         Each sensor's slice of ``data.sensordata``.
     tire_preload : tuple[float, float]
         Static front and rear tire forces, N.
     tire_stiffness, tire_damping : tuple[float, float]
-        Front and rear kt (N/m) and bt (N s/m), as the model holds them.
+        Front and rear kt (N/m) and bt (N s/m) of the tire law (the model holds bt only with damping="joint").
     wheel_x_offsets : tuple[float, float]
         Front and rear wheel x from the CG, m: (a, −b).
     x_start : float
@@ -480,6 +560,8 @@ class TruckModel:
     suspension_rear: JointAddress
     actuator_front: int
     actuator_rear: int
+    damper_front: int
+    damper_rear: int
     tire_front: int
     tire_rear: int
     sensors: dict[str, slice]
@@ -501,10 +583,17 @@ class TruckModel:
         tire_liftoff: bool = False,
         timestep: float = 0.001,
         hub_drop: float = DEFAULT_HUB_DROP,
+        damping: str = "joint",
     ) -> TruckModel:
         """Build, compile and address the truck on ``road`` (arguments as :func:`build_spec`)."""
         model = build_model(
-            truck, road, force_limit=force_limit, tire_liftoff=tire_liftoff, timestep=timestep, hub_drop=hub_drop
+            truck,
+            road,
+            force_limit=force_limit,
+            tire_liftoff=tire_liftoff,
+            timestep=timestep,
+            hub_drop=hub_drop,
+            damping=damping,
         )
         return cls.from_model(model, truck, road)
 
@@ -524,12 +613,14 @@ class TruckModel:
             suspension_rear=joint_address(model, "suspension_rear"),
             actuator_front=model.actuator("actuator_front").id,
             actuator_rear=model.actuator("actuator_rear").id,
+            damper_front=model.actuator("damper_front").id,
+            damper_rear=model.actuator("damper_rear").id,
             tire_front=tire_ids[0],
             tire_rear=tire_ids[1],
             sensors=sensor_slices(model),
             tire_preload=static_tire_loads(truck),
             tire_stiffness=tuple(-float(model.actuator_biasprm[i, 1]) for i in tire_ids),
-            tire_damping=tuple(-float(model.actuator_biasprm[i, 2]) for i in tire_ids),
+            tire_damping=(truck.front.tire_damping, truck.rear.tire_damping),
             wheel_x_offsets=(truck.cg_to_front, -truck.cg_to_rear),
             x_start=float(model.body("chassis").pos[0]),
             road_x=road_x,

@@ -45,7 +45,9 @@ Roads (``make_road`` specs)
 ``iso-A`` … ``iso-H``
     ISO 8608 roads: displacement PSD Gd(n) = Gd(n0)·(n/n0)⁻², n0 = 0.1 cycles/m, Gd(n0) the class's geometric
     mean (``ISO_8608_GD``), by spectral synthesis (a sum of cosines with the PSD's amplitudes and uniformly
-    random phases) over 0.01 cycles/m … min(10 cycles/m, Nyquist of the grid).
+    random phases) over ISO 8608's band, 0.011 … 2.83 cycles/m, its top raised to 3 cycles/m (``ISO_BAND``).
+    Shorter wavelengths are left out: the tire's contact patch (~0.3 m) filters them, and at 20 m/s they reach
+    60 Hz and beyond, which a 1 ms step resolves with only a few steps a period.
 a path to a ``.csv`` file
     Header ``x,z``, x strictly increasing; resampled linearly to the grid (:func:`load_road_csv`).
 
@@ -76,7 +78,7 @@ CUSTOM_MIN_LENGTH = 2400.0  # m, shortest custom road (120 s at 20 m/s)
 #: ISO 8608 classes: geometric mean of Gd(n0), m³ (16·4^k·1e-6 for A, B, …, H).
 ISO_8608_GD: dict[str, float] = {c: 16e-6 * 4.0**k for k, c in enumerate("ABCDEFGH")}
 ISO_8608_N0 = 0.1  # cycles/m, reference spatial frequency
-ISO_BAND = (0.01, 10.0)  # cycles/m, band of the synthesis (upper end capped at the grid's Nyquist)
+ISO_BAND = (0.011, 3.0)  # cycles/m: ISO 8608's 0.011…2.83, the top raised to 3 (see iso_road)
 
 _CSV_HEADER = ("x", "z")
 
@@ -545,8 +547,8 @@ def iso_road(
     Notes
     -----
     A sum of cosines on the FFT grid of the road (Δn = 1/(N·spacing)) with amplitudes √(2·Gd(n)·Δn) and
-    uniformly random phases, for 0.01 cycles/m ≤ n ≤ min(10 cycles/m, Nyquist); its one-sided PSD is Gd(n)
-    in that band. Tapered in over the first 10 m like the rough road.
+    uniformly random phases, for n in ``ISO_BAND`` (ISO 8608's 0.011…2.83 cycles/m, the top raised to 3 so that
+    the class holds over 0.05…3 cycles/m; capped at the grid's Nyquist); its one-sided PSD is Gd(n) in that band. Tapered in over the first 10 m like the rough road.
     """
     gd0 = _iso_gd0(road_class)
     seed = _seed(seed)

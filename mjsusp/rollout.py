@@ -17,12 +17,12 @@ Modes
 
 Energy ledger (J)
 -----------------
-With v_mid = (v_k + v_{k+1})/2 over each step: suspension damper work b·v_k·v_mid·dt (MuJoCo's
-``qfrc_damper``·v_mid), actuator work F_k·v_mid·dt, tire damper work bt·(ż_u − ż_r)_k·(ż_u − ż_r)_mid·dt, and
-the road's work on the tires F_k·(z_r,k+1 − z_r,k): the tire force MuJoCo applies over step k (its road input is
-sampled at the step's middle) times the road's rise over the step. (Pairing the rise with the trapezoid of the
-forces at the step's ends instead leaves a first-order error: +3.4 % of the dissipated energy at 1 ms and
-+1.7 % at 0.5 ms on the rough road, against 0.13 % and 0.07 % for this rule.) The balance
+With v_mid = (v_k + v_{k+1})/2 over each step and F_k the force a damper or actuator applies over step k:
+suspension damper work −F_d,k·v_mid·dt, actuator work F_k·v_mid·dt, tire damper work
+F_td,k·(ż_r − ż_u,mid)·dt (F_td the tire force less its spring part), and the road's work on the tires by the
+trapezoid rule, ½(F_k + F_{k+1})·(z_r,k+1 − z_r,k) (the tire spring takes the road height of the step's start:
+the force at the start alone leaves −3.7 % of the dissipated energy at 1 ms on the rough road, the trapezoid
+−0.3 %). The balance
 
     ΔE_mechanical + ΔE_tire_springs = W_road + W_actuators − W_suspension_dampers − W_tire_dampers
 
@@ -166,7 +166,9 @@ def _generated_road(name: str, length: float, seed: int | None) -> Road:
 @functools.lru_cache(maxsize=32)
 def _truck_model(truck, road: Road, force_limit: float | None, tire_liftoff: bool, timestep: float) -> TruckModel:
     """The compiled truck, shared by the runs that differ only in their controller (an MjModel is read-only)."""
-    return TruckModel.build(truck, road, force_limit=force_limit, tire_liftoff=tire_liftoff, timestep=timestep)
+    return TruckModel.build(
+        truck, road, force_limit=force_limit, tire_liftoff=tire_liftoff, timestep=timestep, damping="control"
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -201,14 +203,11 @@ def prepare(spec: RunSpec) -> PreparedRun:
     t = spec.dt * np.arange(spec.nstep + 2)
     front, rear = truck_model.wheel_x(spec.speed * t)
     road_start = np.column_stack([truck_model.road_height(front), truck_model.road_height(rear)])
-    mid_front, mid_rear = truck_model.wheel_x(spec.speed * (t[:-1] + 0.5 * spec.dt))
-    road_mid = (truck_model.road_height(mid_front), truck_model.road_height(mid_rear))
     road_rate = np.diff(road_start, axis=0) / spec.dt
     law = feedback_law(
         truck_model,
         design,
         (road_start[:-1, 0], road_start[:-1, 1]),
-        road_mid,
         (road_rate[:, 0], road_rate[:, 1]),
         apply_limits=nonlinear,
     )
@@ -287,6 +286,7 @@ def snapshot_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
         columns[f"act_force_{suffix}"] = force
         columns[f"act_power_{suffix}"] = force * velocity
         columns[f"damper_power_{suffix}"] = parameters.suspension_damping * velocity**2
+        columns[f"damper_force_{suffix}"] = sensor(f"damper_{axle}_force")  # not a trace column: the ledger's
     return columns
 
 
@@ -364,17 +364,17 @@ class EnergyRecorder:
             parameters = tm.truck.front if axle == 0 else tm.truck.rear
             v = columns[f"susp_vel_{suffix}"]
             v_mid = 0.5 * (v[:-1] + v[1:])
-            self.work[f"damper_{suffix}"] += parameters.suspension_damping * float(np.dot(v[:-1], v_mid)) * dt
+            self.work[f"damper_{suffix}"] -= float(np.dot(columns[f"damper_force_{suffix}"][:-1], v_mid)) * dt
             self.work[f"actuator_{suffix}"] += float(np.dot(columns[f"act_force_{suffix}"][:-1], v_mid)) * dt
-            slip = columns[f"zdot_u{suffix}"][:-1] - run.road_rate[steps, axle]
-            slip_next = columns[f"zdot_u{suffix}"][1:] - run.road_rate[steps, axle]
             force = columns[f"tire_force_{suffix}"]
-            in_contact = force[:-1] > 0.0
-            tire_damping = tm.tire_damping[axle]
-            self.work[f"tire_damper_{suffix}"] += (
-                tire_damping * float(np.dot(slip * in_contact, 0.5 * (slip + slip_next))) * dt
-            )
-            self.work[f"road_{suffix}"] += float(np.dot(force[:-1], np.diff(columns[f"z_r{suffix}"])))
+            spring = tm.tire_preload[axle] - tm.tire_stiffness[axle] * columns[f"tire_defl_{suffix}"]
+            if run.nonlinear:  # off the road the spring is slack; where the clip holds the force at 0 on the
+                spring = np.maximum(spring, 0.0)  # road, the damper is what takes the spring's force
+            damper = (force - spring)[:-1]
+            wheel_mid = 0.5 * (columns[f"zdot_u{suffix}"][:-1] + columns[f"zdot_u{suffix}"][1:])
+            self.work[f"tire_damper_{suffix}"] += float(np.dot(damper, run.road_rate[steps, axle] - wheel_mid)) * dt
+            rise = np.diff(columns[f"z_r{suffix}"])
+            self.work[f"road_{suffix}"] += float(np.dot(0.5 * (force[:-1] + force[1:]), rise))
         energy = self._tire_spring_energy(run, columns)
         if self.tire_energy_start is None:
             self.tire_energy_start = float(energy[0])
@@ -493,29 +493,35 @@ def _run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: b
     _initial_state(run, model, data)
     nstep, law = run.spec.nstep, run.law
     sens, ctrl = data.sensordata, data.ctrl  # views: MjData's attribute access is not free
-    K, offset = law.K, law.offset
+    K, K_previous, offset = law.K, law.K_previous, law.offset
     # the power limit element by element: on two numbers, Python floats beat numpy's call overhead
     limited = []
     if law.power_limits is not None:
         limited = list(zip(law.actuators.tolist(), law.velocity_columns.tolist(), law.power_limits.tolist()))
     buffer = np.empty((CHUNK_STEPS + 1, model.nsensordata))
+    previous = np.empty(model.nsensordata)  # the snapshot before the one at the chunk's start
+    term = np.empty(model.nu)
     step1, step2, dot, add, copysign = mujoco.mj_step1, mujoco.mj_step2, np.dot, np.add, math.copysign
 
-    def set_command(step: int) -> None:
+    def set_command(step: int, before: np.ndarray) -> None:
         dot(K, sens, out=ctrl)
+        dot(K_previous, before, out=term)
+        add(ctrl, term, out=ctrl)
         add(ctrl, offset[step], out=ctrl)
         for actuator, column, limit in limited:
             force, velocity = ctrl[actuator], sens[column]
             if abs(force * velocity) > limit:
                 ctrl[actuator] = copysign(limit / abs(velocity), force)
 
-    def complete_snapshot(step: int) -> None:
+    def complete_snapshot(step: int, before: np.ndarray) -> None:
         """The state's position and velocity stages, its command, then the rest of mj_forward."""
         step1(model, data)
-        set_command(step)
+        set_command(step, before)
         mujoco.mj_forward(model, data)
 
-    complete_snapshot(0)
+    step1(model, data)
+    previous[:] = sens  # the run starts at rest: no earlier velocity than the first
+    complete_snapshot(0, previous)
     energy_start = float(data.energy.sum())
     buffer[0] = sens
     bar = _progress(nstep, progress)
@@ -526,6 +532,8 @@ def _run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: b
             if j:  # at j = 0 complete_snapshot has done mj_step1 and set the command
                 step1(model, data)
                 dot(K, sens, out=ctrl)  # set_command, inlined: this is the hot loop
+                dot(K_previous, buffer[j - 1], out=term)
+                add(ctrl, term, out=ctrl)
                 add(ctrl, offset[start + j], out=ctrl)
                 for actuator, column, limit in limited:
                     force, velocity = ctrl[actuator], sens[column]
@@ -533,7 +541,7 @@ def _run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: b
                         ctrl[actuator] = copysign(limit / abs(velocity), force)
             step2(model, data)
             buffer[j] = sens
-        complete_snapshot(start + count)
+        complete_snapshot(start + count, buffer[count - 1])
         buffer[count] = sens
         chunk = Chunk(start, buffer[: count + 1])
         _check_chunk(run, chunk, int(data.warning.number.sum()))
@@ -697,24 +705,27 @@ def _run_batch(
         _initial_state(run, models[i], data)
         qpos[i], qvel[i] = data.qpos, data.qvel
     K = np.stack([run.law.K for run in runs])
+    K_previous = np.stack([run.law.K_previous for run in runs])
     offsets = np.stack([run.law.offset for run in runs])
     actuators, velocity_columns = runs[0].law.actuators, runs[0].law.velocity_columns
     power = np.array([run.law.power_limits if run.law.power_limits is not None else [np.inf] * 2 for run in runs])
     any_limit = bool(np.isfinite(power).any())
     acceleration_columns = np.repeat(model.sensor_needstage == mujoco.mjtStage.mjSTAGE_ACC, model.sensor_dim)
     buffer = np.empty((nsim, CHUNK_STEPS + 1, model.nsensordata))
-    command_buffer = np.empty((nsim, model.nu))
+    command_buffer, term = np.empty((nsim, model.nu)), np.empty((nsim, model.nu))
 
-    def command(step: int) -> None:
+    def command(step: int, before: np.ndarray) -> None:
         u = command_buffer
         np.matmul(K, sens[:, :, None], out=u[:, :, None])
+        np.matmul(K_previous, before[:, :, None], out=term[:, :, None])
+        np.add(u, term, out=u)
         np.add(u, offsets[:, step], out=u)
         if any_limit:  # |F·v| ≤ P, as controller.limit_power (P = ∞ where the run has no limit)
             u[:, actuators] = limit_power(u[:, actuators], sens[:, velocity_columns], power)
         ctrl[:] = u
 
     batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
-    command(0)
+    command(0, sens.copy())
     batch.forward()  # mj_forward with the first command: the first snapshot complete
     energy_start = energy.sum(axis=1).copy()
     buffer[:, 0] = sens
@@ -724,12 +735,12 @@ def _run_batch(
         count = min(CHUNK_STEPS, nstep - start)
         for j in range(count):
             if j:
-                command(start + j)
+                command(start + j, buffer[:, j - 1])
             batch.step(stage=mujoco.mjtStage.mjSTAGE_VEL)
             # after the step: position and velocity sensors of the new state, the rest of the step's start
             buffer[:, j + 1] = sens
             buffer[:, j, acceleration_columns] = sens[:, acceleration_columns]
-        command(start + count)
+        command(start + count, buffer[:, count - 1])
         batch.forward()
         buffer[:, count] = sens
         for i, run in enumerate(runs):

@@ -52,7 +52,8 @@ def test_data_folders_are_found():
 
 def test_truck_template_loads_on_its_own():
     model = mujoco.MjModel.from_xml_path(str(assets_dir() / "mjcf" / "truck.xml"))
-    assert model.nu == 4
+    assert [model.actuator(i).name for i in range(model.nu)] == [
+        "actuator_front", "actuator_rear", "tire_front", "tire_rear", "damper_front", "damper_rear"]
 
 
 @pytest.mark.parametrize("cargo", CARGOS)

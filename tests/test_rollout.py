@@ -75,13 +75,18 @@ def test_ride_quality_lowers_heave_acceleration(rough_runs):
 def test_actuator_force_is_minus_g_x_of_the_logged_state(controller):
     """Linear mode: the logged actuator force equals −G·x rebuilt from the trace's own columns."""
     spec = RunSpec(controller=controller, cargo=4500.0, road="iso-C", duration=5.0, mode="linear", seed=1,
-                   dt=0.0005 if "heavily" in controller else 0.001)
+                   log_rate=1000.0)
     result = simulate(spec)
     truck = Vehicle().loaded(4500.0)
     gain = load_design(controller).feedback_gain(truck)
     c = result.column
-    x = np.column_stack([c("susp_defl_f"), c("thetadot"), c("tire_defl_f"), c("zdot_uf"),
-                         c("susp_defl_r"), c("zdot_cg"), c("tire_defl_r"), c("zdot_ur")])
+
+    def centred(name):  # the law's velocity at the step's middle: 1.5·v_k − 0.5·v_(k−1) (mjsusp.controller)
+        v = c(name)
+        return np.concatenate([v[:1], 1.5 * v[1:] - 0.5 * v[:-1]])
+
+    x = np.column_stack([c("susp_defl_f"), centred("thetadot"), c("tire_defl_f"), centred("zdot_uf"),
+                         c("susp_defl_r"), centred("zdot_cg"), c("tire_defl_r"), centred("zdot_ur")])
     expected = -x @ gain.T
     force = np.column_stack([c("act_force_f"), c("act_force_r")])
     scale = np.abs(expected).max()
@@ -122,12 +127,14 @@ def test_rear_wheel_meets_the_road_a_wheelbase_later():
 
 
 def test_liftoff_only_in_nonlinear_mode():
-    bumpy = Road("bump", np.concatenate([np.zeros(2000), 0.25 * np.ones(40), np.zeros(8000)]))
+    x = np.arange(0.0, 400.0, 0.05)
+    bump = 0.15 * (1 - np.cos(np.pi * (x - 100.0))) * ((x > 100.0) & (x < 102.0))  # 0.3 m high, 2 m long
+    bumpy = Road("bump", bump)
     linear = simulate(RunSpec(controller="passive", cargo=0.0, road=bumpy, duration=15.0, mode="linear"))
     nonlinear = simulate(RunSpec(controller="passive", cargo=0.0, road=bumpy, duration=15.0, mode="nonlinear"))
     assert linear.summary["tire_force_min"]["front"] < 0 < nonlinear.summary["liftoff_time"]["front"]
     assert nonlinear.summary["tire_force_min"]["front"] == 0.0
-    assert abs(nonlinear.summary["energy"]["balance_residual"]) < 0.02
+    assert abs(nonlinear.summary["energy"]["balance_residual"]) < 0.005
 
 
 def test_force_and_power_limits_hold_in_nonlinear_mode():

@@ -57,6 +57,32 @@
         <default class="axle_tube">
           <geom type="cylinder" size="0.06 0.95" material="steel"/>
         </default>
+        <default class="chrome">
+          <geom material="chrome"/>
+        </default>
+        <default class="trim">
+          <geom material="trim"/>
+        </default>
+        <default class="lamp">
+          <geom material="lamp"/>
+        </default>
+        <default class="tail_light">
+          <geom material="tail_light"/>
+        </default>
+        <default class="spoke">
+          <geom material="spoke"/>
+        </default>
+        <default class="mud_flap">
+          <geom size="0.01 0.24 0.2" material="rubber"/>
+        </default>
+        <!-- A damper: its body (yellow) on the chassis, its rod (chrome) on the axle, so that the rod's visible
+             length shows the suspension's travel. -->
+        <default class="damper">
+          <geom type="cylinder" size="0.05 0.14" material="damper"/>
+        </default>
+        <default class="damper_rod">
+          <geom type="cylinder" size="0.022 0.2" material="chrome"/>
+        </default>
       </default>
       <default class="measurement">
         <site type="sphere" size="0.05" group="4" rgba="0.1 0.8 0.1 1"/>
@@ -87,9 +113,17 @@
     <material name="glass" rgba="0.2 0.3 0.4 0.7" specular="0.9" shininess="0.9"/>
     <material name="steel" rgba="0.25 0.25 0.27 1" specular="0.3"/>
     <material name="wood" rgba="0.45 0.32 0.2 1"/>
-    <material name="cargo" rgba="0.78 0.6 0.35 1"/>
+    <texture name="crates" type="2d" builtin="flat" rgb1="0.78 0.6 0.35" mark="edge" markrgb="0.45 0.32 0.18"
+             width="48" height="48"/>
+    <material name="cargo" texture="crates" texrepeat="1.6 1.6" texuniform="true" rgba="1 1 1 1"/>
     <material name="rubber" rgba="0.08 0.08 0.08 1" specular="0.1"/>
     <material name="rim" rgba="0.7 0.7 0.72 1" specular="0.6"/>
+    <material name="spoke" rgba="0.95 0.75 0.1 1" specular="0.3"/>
+    <material name="chrome" rgba="0.8 0.8 0.82 1" specular="0.9" shininess="0.9" reflectance="0.1"/>
+    <material name="trim" rgba="0.95 0.95 0.95 1" specular="0.3"/>
+    <material name="lamp" rgba="1 0.97 0.85 1" emission="0.8"/>
+    <material name="tail_light" rgba="0.9 0.05 0.05 1" emission="0.5"/>
+    <material name="damper" rgba="0.95 0.75 0.1 1" specular="0.4"/>
   </asset>
 
   <worldbody>
@@ -108,21 +142,65 @@
       <light name="truck_light" mode="trackcom" pos="0 -2 9" dir="0 0.2 -1" diffuse="0.5 0.5 0.5"
              specular="0.1 0.1 0.1" castshadow="true"/>
 
-      <geom name="frame_rails" class="steel" pos="-0.01 0 -0.2" size="3.27 0.45 0.1"/>
+      <!-- The body as it is drawn (visual only): this frame's origin is drawn 0.6 m above the hubs (Table 1.2's
+           CG height), wherever the model's pitch axis is (mjcf.DEFAULT_HUB_DROP puts it at the hubs' height); the
+           builder sets its height, the cab's and the rear body's x, the rails' and the bed's lengths. -->
+      <frame name="body_frame" pos="0 0 0.6">
+        <geom name="frame_rails" class="steel" pos="-0.01 0 -0.2" size="3.27 0.45 0.1"/>
+
+        <!-- Conventional cab and hood over the front axle (x = +a). -->
+        <frame name="cab_frame" pos="2.31 0 0">
+          <geom name="cab" class="cab" pos="-0.6 0 0.75" size="0.8 1.1 0.85"/>
+          <geom name="roof" class="cab" pos="-0.65 0 1.62" size="0.72 1.02 0.04"/>
+          <geom name="windshield" class="glass" pos="0.21 0 1.05" size="0.02 0.95 0.4"/>
+          <geom name="window_left" class="glass" pos="-0.4 1.105 1.1" size="0.5 0.01 0.32"/>
+          <geom name="window_right" class="glass" pos="-0.4 -1.105 1.1" size="0.5 0.01 0.32"/>
+          <geom name="stripe_left" class="trim" pos="-0.6 1.104 0.2" size="0.8 0.01 0.03"/>
+          <geom name="stripe_right" class="trim" pos="-0.6 -1.104 0.2" size="0.8 0.01 0.03"/>
+          <geom name="mirror_left" class="steel" pos="0.15 1.28 1.1" size="0.03 0.06 0.2"/>
+          <geom name="mirror_right" class="steel" pos="0.15 -1.28 1.1" size="0.03 0.06 0.2"/>
+          <geom name="hood" class="cab" pos="0.75 0 0.2" size="0.55 0.9 0.32"/>
+          <geom name="grille" class="steel" pos="1.31 0 0.15" size="0.02 0.6 0.25"/>
+          <geom name="headlight_left" class="lamp" pos="1.31 0.75 0.22" size="0.025 0.12 0.08"/>
+          <geom name="headlight_right" class="lamp" pos="1.31 -0.75 0.22" size="0.025 0.12 0.08"/>
+          <geom name="bumper" class="chrome" pos="1.36 0 -0.25" size="0.06 1.15 0.1"/>
+          <geom name="fuel_tank" class="steel" type="cylinder" pos="-1.0 -0.82 -0.32" size="0.22 0.35"
+                zaxis="1 0 0"/>
+          <geom name="step_left" class="steel" pos="-1.0 1.05 -0.25" size="0.3 0.12 0.03"/>
+          <geom name="exhaust" class="chrome" type="cylinder" pos="-1.48 0.92 1.1" size="0.07 0.85"/>
+          <geom name="damper_front_left" class="damper" pos="0 0.52 -0.24"/>
+          <geom name="damper_front_right" class="damper" pos="0 -0.52 -0.24"/>
+        </frame>
+
+        <!-- Dampers and mud flaps of the rear axle (x = -b). -->
+        <frame name="rear_body_frame" pos="-1.42 0 0">
+          <geom name="damper_rear_left" class="damper" pos="0 0.52 -0.24"/>
+          <geom name="damper_rear_right" class="damper" pos="0 -0.52 -0.24"/>
+          <geom name="mud_flap_left" class="mud_flap" pos="-0.55 0.85 -0.3"/>
+          <geom name="mud_flap_right" class="mud_flap" pos="-0.55 -0.85 -0.3"/>
+        </frame>
+
+        <!-- The cargo bed, centred over the cargo CG (X1 ahead of the rear axle): the builder moves it to X1 - b. -->
+        <frame name="bed_frame" pos="-1.1 0 0">
+          <geom name="bed" class="bed" pos="0 0 0.1" size="1.95 1.2 0.05"/>
+          <geom name="bed_side_left" class="bed" pos="0 1.18 0.27" size="1.95 0.02 0.12"/>
+          <geom name="bed_side_right" class="bed" pos="0 -1.18 0.27" size="1.95 0.02 0.12"/>
+          <geom name="headboard" class="steel" pos="1.93 0 0.6" size="0.03 1.2 0.45"/>
+          <geom name="tail_light_left" class="tail_light" pos="-1.96 1.1 0" size="0.02 0.08 0.05"/>
+          <geom name="tail_light_right" class="tail_light" pos="-1.96 -1.1 0" size="0.02 0.08 0.05"/>
+        </frame>
+      </frame>
 
       <!-- Everything at the front axle: the builder moves this frame to x = +a. -->
       <frame name="front_axle_frame" pos="2.31 0 0">
         <site name="mount_front" class="measurement"/>
-        <geom name="cab" class="cab" pos="-0.6 0 0.75" size="0.8 1.1 0.85"/>
-        <geom name="windshield" class="glass" pos="0.21 0 1.05" size="0.02 0.95 0.4"/>
-        <geom name="hood" class="cab" pos="0.75 0 0.2" size="0.55 0.9 0.32"/>
-        <geom name="grille" class="steel" pos="1.31 0 0.15" size="0.02 0.7 0.25"/>
-        <geom name="bumper" class="steel" pos="1.36 0 -0.25" size="0.06 1.15 0.1"/>
         <body name="axle_front" pos="0 0 -0.6">
           <inertial pos="0 0 0" mass="158.96" diaginertia="47.7 0.8 47.7"/>
           <joint name="suspension_front" class="suspension" stiffness="490000" damping="10000" springref="0.0553"/>
           <site name="tire_front" class="measurement"/>
           <geom name="axle_front_tube" class="axle_tube" zaxis="0 1 0"/>
+          <geom name="damper_rod_front_left" class="damper_rod" pos="0 0.52 0.2"/>
+          <geom name="damper_rod_front_right" class="damper_rod" pos="0 -0.52 0.2"/>
           <body name="wheel_front">
             <inertial pos="0 0 0" mass="117.33" diaginertia="5 10 5"/>
             <joint name="spin_front" class="spin"/>
@@ -130,8 +208,8 @@
             <geom name="tire_front_right" class="tire" pos="0 -0.95 0" size="0.413 0.14" zaxis="0 1 0"/>
             <geom name="rim_front_left" class="rim" pos="0 1.0 0" size="0.25 0.1" zaxis="0 1 0"/>
             <geom name="rim_front_right" class="rim" pos="0 -1.0 0" size="0.25 0.1" zaxis="0 1 0"/>
-            <geom name="spoke_front_left" class="steel" pos="0 1.105 0" size="0.22 0.01 0.04"/>
-            <geom name="spoke_front_right" class="steel" pos="0 -1.105 0" size="0.22 0.01 0.04"/>
+            <geom name="spoke_front_left" class="spoke" pos="0.11 1.105 0" size="0.11 0.01 0.04"/>
+            <geom name="spoke_front_right" class="spoke" pos="0.11 -1.105 0" size="0.11 0.01 0.04"/>
           </body>
         </body>
       </frame>
@@ -144,6 +222,8 @@
           <joint name="suspension_rear" class="suspension" stiffness="1580000" damping="21800" springref="0.0279"/>
           <site name="tire_rear" class="measurement"/>
           <geom name="axle_rear_tube" class="axle_tube" zaxis="0 1 0"/>
+          <geom name="damper_rod_rear_left" class="damper_rod" pos="0 0.52 0.2"/>
+          <geom name="damper_rod_rear_right" class="damper_rod" pos="0 -0.52 0.2"/>
           <body name="wheel_rear">
             <inertial pos="0 0 0" mass="219.93" diaginertia="9.38 18.76 9.38"/>
             <joint name="spin_rear" class="spin"/>
@@ -151,18 +231,10 @@
             <geom name="tire_rear_right" class="tire" pos="0 -0.85 0" size="0.413 0.25" zaxis="0 1 0"/>
             <geom name="rim_rear_left" class="rim" pos="0 1.0 0" size="0.25 0.11" zaxis="0 1 0"/>
             <geom name="rim_rear_right" class="rim" pos="0 -1.0 0" size="0.25 0.11" zaxis="0 1 0"/>
-            <geom name="spoke_rear_left" class="steel" pos="0 1.115 0" size="0.22 0.01 0.04"/>
-            <geom name="spoke_rear_right" class="steel" pos="0 -1.115 0" size="0.22 0.01 0.04"/>
+            <geom name="spoke_rear_left" class="spoke" pos="0.11 1.115 0" size="0.11 0.01 0.04"/>
+            <geom name="spoke_rear_right" class="spoke" pos="0.11 -1.115 0" size="0.11 0.01 0.04"/>
           </body>
         </body>
-      </frame>
-
-      <!-- The cargo bed, centred over the cargo CG (X1 ahead of the rear axle): the builder moves it to X1 - b. -->
-      <frame name="bed_frame" pos="-1.1 0 0">
-        <geom name="bed" class="bed" pos="0 0 0.1" size="1.95 1.2 0.05"/>
-        <geom name="headboard" class="steel" pos="1.93 0 0.6" size="0.03 1.2 0.45"/>
-        <geom name="tail_light_left" class="cab" pos="-1.96 1.1 0" size="0.02 0.08 0.05"/>
-        <geom name="tail_light_right" class="cab" pos="-1.96 -1.1 0" size="0.02 0.08 0.05"/>
       </frame>
 
       <!-- The cargo: a uniform block of the bed's length d and height h whose CG is kept at the pitch axis's
@@ -182,6 +254,10 @@
              biasprm="0 -1680000 -1500"/>
     <general name="tire_rear" class="tire_spring" site="tire_rear" refsite="tire_reference"
              biasprm="0 -3360000 -2000"/>
+    <!-- The suspension dampers as forces, where a rollout applies them itself (mjcf.build_spec damping="control");
+         with damping="joint" the joints' own damping acts and these stay at 0. -->
+    <motor name="damper_front" joint="suspension_front" gear="1" ctrllimited="false"/>
+    <motor name="damper_rear" joint="suspension_rear" gear="1" ctrllimited="false"/>
   </actuator>
 
   <sensor>
@@ -215,5 +291,7 @@
     <actuatorfrc name="actuator_rear_force" actuator="actuator_rear"/>
     <actuatorfrc name="tire_front_force" actuator="tire_front"/>
     <actuatorfrc name="tire_rear_force" actuator="tire_rear"/>
+    <actuatorfrc name="damper_front_force" actuator="damper_front"/>
+    <actuatorfrc name="damper_rear_force" actuator="damper_rear"/>
   </sensor>
 </mujoco>
