@@ -325,12 +325,8 @@ class SuspensionTask(base.Task):
 
     def initialize_episode(self, physics: TruckPhysics) -> None:
         """Static equilibrium over the road's start, driving at the task's speed, no suspension force."""
-        tm, truck = physics.truck_model, physics.truck
         z_front, z_rear = physics.road_under_wheels()
-        # chassis and axles lifted with the road under the wheels: the springs keep their static deflections
-        physics.data.qpos[tm.heave.qpos] = (z_front * truck.cg_to_rear + z_rear * truck.cg_to_front) / truck.wheelbase
-        physics.data.qpos[tm.pitch.qpos] = math.atan((z_front - z_rear) / truck.wheelbase)
-        physics.data.qvel[tm.drive.qvel] = self._speed
+        physics.truck_model.set_initial_state(physics.data, z_front, z_rear, self._speed)
         super().initialize_episode(physics)
 
     def action_spec(self, physics: TruckPhysics) -> specs.BoundedArray:

@@ -23,6 +23,7 @@ Signs (eq 6-23)
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree
@@ -633,6 +634,48 @@ class TruckModel:
         Outside the field the end heights hold.
         """
         return np.interp(np.asarray(x, dtype=float), self.road_x, self.road_z)
+
+    def set_initial_state(
+        self,
+        data: mujoco.MjData,
+        z_road_front: float,
+        z_road_rear: float,
+        speed: float,
+        state: np.ndarray | None = None,
+    ) -> None:
+        """Put the truck over the road at rest on its springs (or at the half-car ``state`` about that), driving.
+
+        Parameters
+        ----------
+        z_road_front, z_road_rear : float
+            Road heights under the wheels, m.
+        speed : float
+            Forward speed, m/s.
+        state : array of 8, optional
+            The half-car state of eq 6-23 about static equilibrium (deflections m, velocities m/s, rad/s);
+            None for static equilibrium. Positions and velocities are set exactly, pitch not taken as small.
+        """
+        x = np.zeros(8) if state is None else np.asarray(state, dtype=float)
+        if x.shape != (8,) or not np.all(np.isfinite(x)):
+            raise ValueError(f"initial state must be 8 finite numbers (eq 6-23), got {state!r}")
+        a, b = self.truck.cg_to_front, self.truck.cg_to_rear
+        drop = -float(self.model.body("axle_front").pos[2])  # hubs below the pitch axis, m
+        hub_front, hub_rear = z_road_front + x[2], z_road_rear + x[6]  # hub heights about rest
+        theta = 0.0
+        for _ in range(4):  # hub z = z_cg ± arm·sin θ − (drop + q)·cos θ + drop, solved for z_cg and θ
+            lift_front = hub_front + (drop + x[0]) * math.cos(theta) - drop
+            lift_rear = hub_rear + (drop + x[4]) * math.cos(theta) - drop
+            theta = math.asin((lift_front - lift_rear) / (a + b))
+        z_cg = lift_front - a * math.sin(theta)
+        data.qpos[self.heave.qpos], data.qpos[self.pitch.qpos] = z_cg, theta
+        data.qpos[self.suspension_front.qpos], data.qpos[self.suspension_rear.qpos] = x[0], x[4]
+        cos, sin = math.cos(theta), math.sin(theta)
+        thetadot, zdot_cg = x[1], x[5]
+        # hub velocity = ż_cg ± arm·cos θ·θ̇ + (drop + q)·sin θ·θ̇ − q̇·cos θ, solved for q̇
+        data.qvel[self.suspension_front.qvel] = (zdot_cg + (a * cos + (drop + x[0]) * sin) * thetadot - x[3]) / cos
+        data.qvel[self.suspension_rear.qvel] = (zdot_cg + (-b * cos + (drop + x[4]) * sin) * thetadot - x[7]) / cos
+        data.qvel[self.heave.qvel], data.qvel[self.pitch.qvel] = zdot_cg, thetadot
+        data.qvel[self.drive.qvel] = speed
 
     def wheel_x(self, drive_position: float) -> tuple[float, float]:
         """World x of the front and rear wheels when the CG has travelled ``drive_position`` m (pitch ignored)."""

@@ -102,6 +102,8 @@ class RunSpec:
         Physics timestep, s.
     log_rate : float
         Rows of the trace per second, Hz.
+    initial_state : tuple of 8 floats or None
+        The half-car state of eq 6-23 at the start (about static equilibrium); None: at rest.
     """
 
     controller: str | ControllerDesign = "passive"
@@ -114,6 +116,7 @@ class RunSpec:
     seed: int | None = None
     dt: float = 0.001
     log_rate: float = 100.0
+    initial_state: tuple[float, ...] | None = None
 
     def check(self) -> None:
         """Raise ValueError naming the first bad value."""
@@ -128,6 +131,10 @@ class RunSpec:
         every = 1.0 / (self.log_rate * self.dt)
         if every < 1 - 1e-9 or abs(every - round(every)) > 1e-6:
             raise ValueError(f"log-rate {self.log_rate:g} Hz must divide the physics rate {1 / self.dt:g} Hz")
+        if self.initial_state is not None and (
+            len(self.initial_state) != 8 or not all(math.isfinite(v) for v in self.initial_state)
+        ):
+            raise ValueError(f"initial state must be 8 finite numbers (eq 6-23), got {self.initial_state!r}")
         if self.seed is not None and (not isinstance(self.seed, int) or self.seed < 0):
             raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
 
@@ -361,7 +368,6 @@ class EnergyRecorder:
         steps = np.arange(chunk.start, chunk.start + chunk.sensordata.shape[0] - 1)
         tm = run.truck_model
         for axle, suffix in enumerate("fr"):
-            parameters = tm.truck.front if axle == 0 else tm.truck.rear
             v = columns[f"susp_vel_{suffix}"]
             v_mid = 0.5 * (v[:-1] + v[1:])
             self.work[f"damper_{suffix}"] -= float(np.dot(columns[f"damper_force_{suffix}"][:-1], v_mid)) * dt
@@ -433,14 +439,10 @@ def write_atomically(path: Path, text: str) -> None:
 
 
 def _initial_state(run: PreparedRun, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-    """Static equilibrium on the road's start, driving at the run's speed."""
+    """Static equilibrium (or the spec's initial state about it) over the road's start, at the run's speed."""
     mujoco.mj_resetData(model, data)
-    tm = run.truck_model
     z_front, z_rear = run.road_start[0]
-    # the truck sits at equilibrium over the road under it: unsprung bodies and chassis lifted with the road
-    data.qpos[tm.heave.qpos] = (z_front * tm.truck.cg_to_rear + z_rear * tm.truck.cg_to_front) / tm.truck.wheelbase
-    data.qpos[tm.pitch.qpos] = math.atan((z_front - z_rear) / tm.truck.wheelbase)
-    data.qvel[tm.drive.qvel] = run.spec.speed
+    run.truck_model.set_initial_state(data, z_front, z_rear, run.spec.speed, run.spec.initial_state)
 
 
 def _check_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:

@@ -182,3 +182,15 @@ def test_summary_json_round_trip(tmp_path, rough_runs):
     assert summary["energy"]["actuator_f"] == pytest.approx(result.summary["energy"]["actuator_f"])
     header = (tmp_path / "out" / "trace.csv").read_text().splitlines()[0]
     assert header.split(",") == list(TRACE_COLUMNS)
+
+
+@pytest.mark.parametrize("cargo", [0.0, 18000.0])
+def test_initial_state_is_set_exactly(cargo):
+    x0 = (0.02, -0.05, 0.004, 0.3, -0.015, 0.2, -0.003, -0.4)
+    spec = RunSpec(controller="passive", cargo=cargo, road="iso-C", duration=0.1, initial_state=x0, seed=4)
+    first = simulate(spec).trace[0]
+    names = ("susp_defl_f", "thetadot", "tire_defl_f", "zdot_uf", "susp_defl_r", "zdot_cg", "tire_defl_r", "zdot_ur")
+    measured = [first[TRACE_COLUMNS.index(n)] for n in names]
+    np.testing.assert_allclose(measured, x0, rtol=1e-9, atol=1e-12)
+    with pytest.raises(ValueError, match="initial state"):
+        prepare(dataclasses.replace(spec, initial_state=(0.0,) * 7))
