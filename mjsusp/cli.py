@@ -158,6 +158,24 @@ def _cmd_mjcf(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from mjsusp.validate import format_table, run_suite, write_results
+
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        _check_writable_dir(args.out)
+    checks = run_suite(quick=args.quick, plots=out / "plots" if out is not None else None)
+    if out is not None:
+        write_results(checks, out)
+    if args.json:
+        print(json.dumps([dict(vars(c), passed=c.passed) for c in checks], indent=1))
+    else:
+        print(format_table(checks))
+    broken = [c for c in checks if not c.passed]
+    print(f"{len(checks) - len(broken)} of {len(checks)} checks within their bounds", file=sys.stderr)
+    return 1 if broken else 0
+
+
 def _cmd_errata(args: argparse.Namespace) -> int:
     from mjsusp.errata import ERRATA
 
@@ -239,6 +257,12 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_arguments(mjcf, controller_required=False)
     mjcf.add_argument("--out", metavar="FILE.xml", required=True)
     mjcf.set_defaults(run=_cmd_mjcf)
+
+    validate = commands.add_parser("validate", help="cross-validate the MuJoCo truck against the linear model")
+    validate.add_argument("--quick", action="store_true", help="a subset (seconds), as the tests run it")
+    validate.add_argument("--json", action="store_true")
+    validate.add_argument("--out", metavar="DIR", help="write validation.csv, validation.json and plots/*.png")
+    validate.set_defaults(run=_cmd_validate)
 
     errata = commands.add_parser("errata", help="the thesis's errata and how the package handles each")
     errata.set_defaults(run=_cmd_errata)

@@ -567,9 +567,31 @@ def iso_road(
     return Road(f"iso-{road_class}", z, spacing, 0.0, seed, description)
 
 
+# ------------------------------------------------------------------------------------------- sines road
+
+#: The ``sines`` road: (wavelength m, amplitude m) of its sinusoids, 0.5 … 10 Hz at 20 m/s.
+SINES: tuple[tuple[float, float], ...] = ((40.0, 0.025), (13.0, 0.012), (5.0, 0.006), (2.0, 0.003))
+
+
+def sines_road(length: float, seed: int | None = 0, spacing: float = DEFAULT_SPACING) -> Road:
+    """A smooth road of a few sinusoids (``SINES``: 2…40 m wavelengths), phases from ``seed``, tapered in.
+
+    For comparisons with the linear model: every wavelength is many grid cells long and the spectrum is a few
+    lines well inside what a 1 ms step resolves.
+    """
+    seed = _seed(seed)
+    x = spacing * np.arange(_grid_size(length, spacing))
+    phases = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, len(SINES))
+    z = sum(amplitude * np.sin(2.0 * np.pi * x / wavelength + phase)
+            for (wavelength, amplitude), phase in zip(SINES, phases))
+    description = "sines road: " + ", ".join(f"{w:g} m × {a * 1e3:g} mm" for w, a in SINES) + (
+        f", {x[-1]:g} m, seed {seed}")
+    return Road("sines", _taper(np.asarray(z), spacing), spacing, 0.0, seed, description)
+
+
 # ----------------------------------------------------------------------------------------------- dispatch
 
-ROAD_SPECS: tuple[str, ...] = ("rough", "custom", *(f"iso-{c}" for c in ISO_8608_GD))
+ROAD_SPECS: tuple[str, ...] = ("rough", "custom", "sines", *(f"iso-{c}" for c in ISO_8608_GD))
 
 
 def make_road(
@@ -580,7 +602,8 @@ def make_road(
     Parameters
     ----------
     spec : str or Path
-        ``rough``, ``custom``, ``iso-A`` … ``iso-H`` (upper-case class letter), or a path to a ``.csv`` file.
+        ``rough``, ``custom``, ``sines``, ``iso-A`` … ``iso-H`` (upper-case class letter), or a path to a
+        ``.csv`` file.
     length : float
         Length the run needs, m (speed × duration + wheelbase). Generated roads are that long, rounded up to
         the grid (the custom road at least 2400 m); a file must be at least that long.
@@ -607,6 +630,8 @@ def make_road(
         return rough_road(length, seed, spacing)
     if text == "custom":
         return custom_road(length, seed, spacing)
+    if text == "sines":
+        return sines_road(length, seed, spacing)
     if text.startswith("iso-") and text[4:] in ISO_8608_GD:
         return iso_road(text[4:], length, seed, spacing)
     raise ValueError(f"unknown road {text!r}: expected one of {', '.join(ROAD_SPECS)} or a path to a .csv file")

@@ -12,6 +12,7 @@ from mjsusp.road import (
     ISO_8608_GD,
     ROUGH_CUTOFF,
     ROUGH_RMS,
+    SINES,
     TAPER_LENGTH,
     CustomLayout,
     Road,
@@ -306,3 +307,13 @@ def test_make_road_rejects_unknown_spec(spec: str) -> None:
     message = str(error.value)
     assert repr(spec) in message
     assert "iso-A" in message and "iso-H" in message and "rough" in message and "custom" in message
+
+
+def test_sines_road_has_its_wavelengths():
+    road = make_road("sines", 2000.0, seed=3)
+    assert road.z[0] == 0.0 and road.length >= 2000.0
+    n, psd = welch_psd(road, nperseg=2**15)
+    peaks = sorted(n[np.argsort(psd)[-40:]])
+    for wavelength, _ in SINES:
+        assert np.min(np.abs(np.asarray(peaks) - 1.0 / wavelength)) < 0.01
+    assert np.std(road.z) == pytest.approx(np.sqrt(sum(a**2 / 2 for _, a in SINES)), rel=0.05)

@@ -1,0 +1,405 @@
+"""Cross-validation of the MuJoCo truck against the linear model.
+
+Four comparisons, each a list of :class:`Check` rows (case, quantity, error, bound):
+
+* **time domain** — the MuJoCo truck in ``linear`` mode against the linear half car (eq 6-23, physical variant)
+  under the same feedback u = −G·x, both driven by the same road velocities under the front and the rear wheel
+  (the rear one a wheelbase later). The linear model is integrated exactly for road velocities held over each
+  step (the road is linear between its samples). Error: NRMSE = RMS(MuJoCo − linear)/RMS(linear).
+* **modes** — MuJoCo linearised at static equilibrium (``mujoco.mjd_transitionFD``, with the rollout's control
+  law closed around it, including its use of the previous step's velocities), its discrete eigenvalues taken
+  to continuous time (log λ / dt), against eig(A − B·G): natural frequency and damping ratio, mode by mode.
+* **static sag** — the truck let down from unloaded springs and tires onto a flat road: the sag of each
+  suspension and tire against m·g/k.
+* **LQR cost** — the cost ∫zᵀz dt of an initial-condition response in MuJoCo (accelerations from MuJoCo) against
+  x0ᵀ·P·x0, for half-car designs designed at the cargo they carry.
+* **convergence** — the time-domain errors at dt = 2, 1, 0.5 ms, and their observed order.
+
+Why the errors are small at 1 ms: see :mod:`mjsusp.controller` (velocities at the middle of the step).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import scipy.linalg
+import scipy.signal
+
+from mjsusp.designs import ControllerDesign, load_design
+from mjsusp.linear import half_car
+from mjsusp.lqr import design_gains
+from mjsusp.road import Road
+from mjsusp.rollout import RunResult, RunSpec, _initial_state, prepare, simulate
+from mjsusp.vehicle import GRAVITY, Vehicle
+
+QUANTITIES = (
+    "zddot_cg", "thetaddot", "susp_defl_f", "susp_defl_r", "tire_defl_f", "tire_defl_r", "act_force_f", "act_force_r",
+)
+#: NRMSE bounds at dt = 1 ms (fractions)
+NRMSE_BOUNDS = {
+    "zddot_cg": 0.03, "thetaddot": 0.05, "susp_defl_f": 0.03, "susp_defl_r": 0.03, "tire_defl_f": 0.03,
+    "tire_defl_r": 0.03, "act_force_f": 0.03, "act_force_r": 0.03,
+}
+FREQUENCY_BOUND = 0.01  # relative
+DAMPING_BOUND = 0.03  # relative
+SAG_BOUND = 0.005  # relative
+COST_BOUND = 0.03  # relative
+CONTROLLERS = (
+    "passive", "ride_quality_quarter", "road_holding_quarter", "heavily_road_holding_quarter", "ride_quality_half",
+    "ride_quality_pitch_half", "road_holding_half", "heavily_road_holding_half",
+)
+CARGOS = (0.0, 9000.0, 18000.0)
+ROADS = ("iso-C", "sines")
+
+
+@dataclass(frozen=True)
+class Check:
+    """One comparison: ``error`` against ``bound`` (both fractions unless the kind says otherwise)."""
+
+    kind: str
+    case: str
+    quantity: str
+    error: float
+    bound: float
+    mujoco: float = math.nan
+    reference: float = math.nan
+
+    @property
+    def passed(self) -> bool:
+        return bool(abs(self.error) <= self.bound)
+
+
+# ------------------------------------------------------------------------------------------ time domain
+
+
+def linear_response(result: RunResult) -> dict[str, np.ndarray]:
+    """The linear half car's response to the run's road, under the run's feedback, at the trace's rows.
+
+    The closed loop ẋ = (A − B·G)·x + L·ż_r is integrated exactly for ż_r held over each physics step (the
+    road velocity over the step, as the MuJoCo run has it); x(0) = 0 (both start at static equilibrium).
+    """
+    run = prepare(result.spec)
+    truck, gain, dt = run.truck_model.truck, run.law.gain, result.spec.dt
+    model = half_car(truck)
+    closed = model.A - model.B @ gain
+    c_matrix = np.asarray(model.system.C)[:, :8] - np.asarray(model.system.D)[:, :2] @ gain
+    n, m = closed.shape[0], model.L.shape[1]
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = closed, model.L
+    transition = scipy.linalg.expm(block * dt)
+    rates = run.road_rate[: result.spec.nstep + 1]
+    discrete = (transition[:n, :n], transition[:n, n:], np.eye(n), np.zeros((n, m)), dt)
+    _, _, x = scipy.signal.dlsim(discrete, rates, x0=np.zeros(n))
+    rows = x[:: result.spec.log_every][: result.trace.shape[0]]
+    outputs = rows @ c_matrix.T
+    response = {name: outputs[:, i] for i, name in enumerate(model.system.output_labels)}
+    forces = -rows @ gain.T
+    response["act_force_f"], response["act_force_r"] = forces[:, 0], forces[:, 1]
+    return response
+
+
+def nrmse(measured: np.ndarray, reference: np.ndarray) -> float:
+    """RMS(measured − reference) / RMS(reference); NaN when the reference is zero."""
+    scale = math.sqrt(float(np.mean(reference**2)))
+    return math.sqrt(float(np.mean((measured - reference) ** 2))) / scale if scale > 0 else math.nan
+
+
+@dataclass(frozen=True)
+class Case:
+    """One time-domain case."""
+
+    controller: str
+    cargo: float
+    road: str
+    duration: float = 30.0
+    dt: float = 0.001
+    seed: int = 1
+
+    @property
+    def name(self) -> str:
+        return f"{self.controller} {self.cargo:g} kg {self.road} dt {self.dt * 1e3:g} ms"
+
+    def spec(self) -> RunSpec:
+        return RunSpec(controller=self.controller, cargo=self.cargo, road=self.road, duration=self.duration,
+                       mode="linear", dt=self.dt, seed=self.seed)
+
+
+def time_domain(case: Case, plots: Path | None = None) -> list[Check]:
+    """NRMSE of every quantity of one case (the forces only under feedback)."""
+    result = simulate(case.spec(), progress=False)
+    reference = linear_response(result)
+    checks = []
+    for quantity in QUANTITIES:
+        if quantity.startswith("act_force") and case.controller == "passive":
+            continue
+        error = nrmse(result.column(quantity), reference[quantity])
+        checks.append(Check("time", case.name, quantity, error, NRMSE_BOUNDS[quantity]))
+    if plots is not None:
+        overlay_plot(result, reference, plots / f"{case.name.replace(' ', '_')}.png", case.name)
+    return checks
+
+
+def overlay_plot(result: RunResult, reference: dict[str, np.ndarray], path: Path, title: str) -> None:
+    """MuJoCo against the linear model, quantity by quantity, over the last 5 s of the run (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = result.column("t")
+    window = t >= t[-1] - 5.0
+    figure, axes = plt.subplots(4, 2, figsize=(11, 9), sharex=True)
+    for axis, quantity in zip(axes.flat, QUANTITIES):
+        axis.plot(t[window], reference[quantity][window], color="0.3", lw=2.2, label="linear model")
+        axis.plot(t[window], result.column(quantity)[window], color="tab:red", lw=1.0, label="MuJoCo")
+        axis.set_title(f"{quantity}  NRMSE {100 * nrmse(result.column(quantity), reference[quantity]):.2f} %",
+                       fontsize=9)
+    axes[0, 0].legend(fontsize=8)
+    for axis in axes[-1]:
+        axis.set_xlabel("t (s)")
+    figure.suptitle(title)
+    figure.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=80)
+    plt.close(figure)
+
+
+# ----------------------------------------------------------------------------------------------- modes
+
+
+def flat_road(length: float = 60.0) -> Road:
+    """A flat road, m."""
+    return Road("flat", np.zeros(int(round(length / 0.05)) + 1), description=f"flat road, {length:g} m")
+
+
+def mujoco_modes(controller: str | ControllerDesign, cargo: float, dt: float = 0.001) -> np.ndarray:
+    """Continuous-time eigenvalues of the MuJoCo truck under the rollout's control law, 1/s.
+
+    The heave, pitch and suspension degrees of freedom only (the drive and wheel-spin joints are decoupled).
+    """
+    spec = RunSpec(controller=controller, cargo=cargo, road=flat_road(), duration=1.0, mode="linear", dt=dt,
+                   speed=1.0)
+    run = prepare(spec)
+    tm, model = run.truck_model, run.truck_model.model
+    data = mujoco.MjData(model)
+    _initial_state(run, model, data)
+    data.qvel[tm.drive.qvel] = 0.0
+    mujoco.mj_forward(model, data)
+    data.ctrl[:] = run.law.K @ data.sensordata + run.law.K_previous @ data.sensordata + run.law.offset[0]
+    nx = 2 * model.nv + model.na
+    a = np.zeros((nx, nx))
+    b = np.zeros((nx, model.nu))
+    c = np.zeros((model.nsensordata, nx))
+    d = np.zeros((model.nsensordata, model.nu))
+    mujoco.mjd_transitionFD(model, data, 1e-6, True, a, b, c, d)
+    # x_{k+1} = A x_k + B u_k, u_k = K·(C x_k) + K_prev·(C x_{k−1}): the law reads only position and velocity
+    # sensors, on which D is zero; the closed loop lives on [x_k, x_{k−1}]
+    law, previous = run.law.K, run.law.K_previous
+    augmented = np.block([[a + b @ law @ c, b @ previous @ c], [np.eye(nx), np.zeros((nx, nx))]])
+    dofs = [tm.heave.qvel, tm.pitch.qvel, tm.suspension_front.qvel, tm.suspension_rear.qvel]
+    keep = dofs + [model.nv + i for i in dofs]
+    keep = keep + [nx + i for i in keep]
+    eigenvalues = np.linalg.eigvals(augmented[np.ix_(keep, keep)])
+    eigenvalues = eigenvalues[np.argsort(-np.abs(eigenvalues))][: len(keep) // 2]  # the rest: the law's memory
+    return np.log(eigenvalues.astype(complex)) / dt
+
+
+def linear_modes(controller: str | ControllerDesign, cargo: float) -> np.ndarray:
+    """Eigenvalues of the linear half car under the design's feedback, 1/s."""
+    design = controller if isinstance(controller, ControllerDesign) else load_design(controller)
+    truck = Vehicle().loaded(cargo)
+    model = half_car(truck)
+    return np.linalg.eigvals(model.A - model.B @ design.feedback_gain(truck))
+
+
+def _frequency_and_damping(eigenvalues: np.ndarray) -> list[tuple[float, float]]:
+    """(natural frequency Hz, damping ratio) of each mode (one per complex pair), by frequency."""
+    modes = [(abs(v) / (2 * math.pi), -v.real / abs(v)) for v in eigenvalues if v.imag >= -1e-9]
+    return sorted(modes)
+
+
+def modal(controller: str, cargo: float, dt: float = 0.001) -> list[Check]:
+    """Frequencies and damping ratios of MuJoCo's modes against the linear model's."""
+    mine = _frequency_and_damping(mujoco_modes(controller, cargo, dt))
+    reference = _frequency_and_damping(linear_modes(controller, cargo))
+    case = f"{controller} {cargo:g} kg dt {dt * 1e3:g} ms"
+    if len(mine) != len(reference):
+        return [Check("modes", case, "mode count", float(len(mine) - len(reference)), 0.0)]
+    checks = []
+    for index, ((f_mj, z_mj), (f_lin, z_lin)) in enumerate(zip(mine, reference)):
+        label = f"mode {index + 1} ({f_lin:.3g} Hz)"
+        checks.append(Check("modes", case, f"{label} frequency", f_mj / f_lin - 1, FREQUENCY_BOUND, f_mj, f_lin))
+        checks.append(Check("modes", case, f"{label} damping", z_mj / z_lin - 1, DAMPING_BOUND, z_mj, z_lin))
+    return checks
+
+
+# ------------------------------------------------------------------------------------------ static sag
+
+
+def static_sag(cargo: float, dt: float = 0.001, duration: float = 40.0) -> list[Check]:
+    """Let the truck down from unloaded springs and tires onto a flat road; compare each sag with m·g/k.
+
+    Unloaded, a suspension spring is longer by Ms_axle·g/ks and a tire by (Ms_axle + Mu)·g/kt than at static
+    equilibrium (``LoadedTruck``); the run starts there, at rest, and the sag is how far each settles.
+    """
+    truck = Vehicle().loaded(cargo)
+    springs = (truck.sprung_mass_front * GRAVITY / truck.front.suspension_stiffness,
+               truck.sprung_mass_rear * GRAVITY / truck.rear.suspension_stiffness)
+    loads = truck.static_axle_loads
+    tires = (loads[0] / truck.front.tire_stiffness, loads[1] / truck.rear.tire_stiffness)
+    start = (springs[0], 0.0, tires[0], 0.0, springs[1], 0.0, tires[1], 0.0)
+    spec = RunSpec(controller="passive", cargo=cargo, road=flat_road(), duration=duration, mode="linear", dt=dt,
+                   speed=0.1, initial_state=start)
+    result = simulate(spec, progress=False)
+    checks = []
+    for suffix, spring, tire in zip("fr", springs, tires):
+        for label, expected in ((f"suspension sag {suffix}", spring), (f"tire sag {suffix}", tire)):
+            column = f"{'susp' if label.startswith('suspension') else 'tire'}_defl_{suffix}"
+            sag = expected - float(result.column(column)[-1])
+            checks.append(Check("static", f"{cargo:g} kg", f"{label} (m)", sag / expected - 1, SAG_BOUND, sag,
+                                expected))
+    return checks
+
+
+# -------------------------------------------------------------------------------------------- LQR cost
+
+
+def lqr_cost(weights: str, cargo: float, dt: float = 0.001, duration: float = 20.0) -> list[Check]:
+    """The cost of an initial-condition response in MuJoCo against x0ᵀ·P·x0 (half car, designed at ``cargo``).
+
+    The running cost takes MuJoCo's own heave and pitch accelerations and its states.
+    """
+    gains = design_gains("half", weights, cargo)
+    design = ControllerDesign(f"{weights}_half@{cargo:g}", "half", gains.designs[0].weights, cargo)
+    lqr = gains.designs[0]
+    x0 = np.array([0.02, 0.0, 0.005, 0.0, -0.01, 0.1, 0.003, 0.0])
+    spec = RunSpec(controller=design, cargo=cargo, road=flat_road(), duration=duration, mode="linear", dt=dt,
+                   speed=0.1, initial_state=tuple(x0), log_rate=1.0 / dt)
+    result = simulate(spec, progress=False)
+    c = result.column
+    states = np.column_stack([c("susp_defl_f"), c("thetadot"), c("tire_defl_f"), c("zdot_uf"), c("susp_defl_r"),
+                              c("zdot_cg"), c("tire_defl_r"), c("zdot_ur")])
+    accelerations = np.column_stack([c("zddot_cg"), c("thetaddot")])
+    weights_set = lqr.weights
+    running = accelerations**2 @ np.asarray(weights_set.accelerations) + states**2 @ np.asarray(weights_set.states)
+    measured = float(np.trapezoid(running, c("t")))
+    expected = lqr.cost(x0)
+    return [Check("cost", f"{weights}_half {cargo:g} kg", "LQR cost x0'Px0", measured / expected - 1, COST_BOUND,
+                  measured, expected)]
+
+
+# ---------------------------------------------------------------------------------------- convergence
+
+
+def convergence(case: Case, steps: Iterable[float] = (0.002, 0.001, 0.0005)) -> list[Check]:
+    """Heave-acceleration NRMSE at each dt, and the observed order between successive dt (bound: order > 0.5)."""
+    errors = []
+    checks = []
+    for dt in steps:
+        sized = dataclasses.replace(case, dt=dt)
+        error = next(check.error for check in time_domain(sized) if check.quantity == "zddot_cg")
+        errors.append((dt, error))
+        checks.append(Check("convergence", sized.name, "zddot_cg NRMSE", error, math.inf))
+    for (dt_1, e_1), (dt_2, e_2) in zip(errors, errors[1:]):
+        order = math.log(e_1 / e_2) / math.log(dt_1 / dt_2)
+        # the order must be positive: the error falls as dt falls
+        checks.append(Check("convergence", f"{case.controller} {case.cargo:g} kg {case.road}",
+                            f"order {dt_1 * 1e3:g}->{dt_2 * 1e3:g} ms", 1.0 / max(order, 1e-9), 2.0, order))
+    return checks
+
+
+# --------------------------------------------------------------------------------------------- the suite
+
+#: The fastest closed-loop poles of the heavily road holding designs are real, up to −731 rad/s: MuJoCo's
+#: sampled loop places them within 1 % only at dt ≤ 0.1 ms (at 0.5 ms the half car's 81 and 116 Hz poles are
+#: 3.2 % and 6.3 % off, at 0.25 ms 0.8 % and 1.6 %). Their signals agree to 0.4 % already at 1 ms, these modes
+#: being critically damped and carrying little of the response.
+MODAL_DT = {"heavily_road_holding_half": 0.0001, "heavily_road_holding_quarter": 0.0001}
+HALF_CAR_COSTS = ("ride_quality", "ride_quality_pitch", "road_holding", "heavily_road_holding")
+
+
+Job = Callable[[Path | None], list[Check]]  # called with the folder for plots (or None)
+
+
+def _time_job(case: Case) -> tuple[str, Job]:
+    return case.name, lambda plots: time_domain(case, plots)
+
+
+def _job(label: str, function: Callable[[], list[Check]]) -> tuple[str, Job]:
+    return label, lambda plots: function()
+
+
+def suite(quick: bool) -> list[tuple[str, Job]]:
+    """The comparisons to run, each (label, job); ``quick`` is a subset fast enough for the tests."""
+    if quick:
+        jobs = [_time_job(Case(c, 9000.0, "iso-C", duration=10.0))
+                for c in ("passive", "ride_quality_half", "ride_quality_quarter")]
+        jobs += [_job(f"modes {c}", lambda c=c: modal(c, 9000.0)) for c in ("passive", "ride_quality_half")]
+        jobs += [_job("static sag", lambda: static_sag(9000.0)), _job("LQR cost", lambda: lqr_cost("ride_quality", 9000.0))]
+        jobs.append(_job("convergence", lambda: convergence(Case("ride_quality_half", 9000.0, "iso-C", duration=5.0),
+                                                             (0.002, 0.001))))
+        return jobs
+    jobs = []
+    for controller in CONTROLLERS:
+        for cargo in CARGOS:
+            jobs += [_time_job(Case(controller, cargo, road)) for road in ROADS]
+            dt = MODAL_DT.get(controller, 0.001)
+            jobs.append(_job(f"modes {controller} {cargo:g}", lambda c=controller, m=cargo, dt=dt: modal(c, m, dt)))
+    for cargo in CARGOS:
+        jobs.append(_job(f"static sag {cargo:g}", lambda m=cargo: static_sag(m)))
+        jobs += [_job(f"LQR cost {w} {cargo:g}", lambda w=w, m=cargo: lqr_cost(w, m)) for w in HALF_CAR_COSTS]
+    for controller in ("passive", "ride_quality_half", "ride_quality_quarter", "heavily_road_holding_half"):
+        case = Case(controller, 9000.0, "iso-C", duration=20.0)
+        jobs.append(_job(f"convergence {controller}", lambda case=case: convergence(case)))
+    return jobs
+
+
+def run_suite(quick: bool = False, plots: Path | None = None, progress: bool | None = None) -> list[Check]:
+    """Run the validation; with ``plots`` the time-domain cases write their overlay PNGs there."""
+    from tqdm import tqdm
+
+    checks: list[Check] = []
+    show = None if progress is None else not progress
+    for _, job in tqdm(suite(quick), desc="validate", unit="job", leave=False, disable=show):
+        checks.extend(job(plots))
+    return checks
+
+
+def format_table(checks: list[Check]) -> str:
+    """The checks as a text table: kind, case, quantity, error, bound, verdict."""
+    header = ("kind", "case", "quantity", "error", "bound", "")
+    rows = []
+    for check in checks:
+        if check.kind == "convergence" and check.quantity.startswith("order"):
+            error, bound = f"order {check.mujoco:.2f}", "> 0.5"
+        elif math.isinf(check.bound):
+            error, bound = f"{100 * check.error:.3f} %", "-"
+        else:
+            error, bound = f"{100 * check.error:+.3f} %", f"{100 * check.bound:g} %"
+        rows.append((check.kind, check.case, check.quantity, error, bound, "ok" if check.passed else "BROKEN"))
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+    return "\n".join("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in [header, *rows])
+
+
+def write_results(checks: list[Check], out: Path) -> None:
+    """``validation.csv`` and ``validation.json`` in ``out``, each written atomically."""
+    import csv
+    import io
+    import json
+
+    from mjsusp.rollout import write_atomically
+
+    out.mkdir(parents=True, exist_ok=True)
+    records = [dict(dataclasses.asdict(check), passed=check.passed) for check in checks]
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=list(records[0]) if records else ["kind"], lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(records)
+    write_atomically(out / "validation.csv", text.getvalue())
+    write_atomically(out / "validation.json", json.dumps(records, indent=1) + "\n")
