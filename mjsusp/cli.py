@@ -158,6 +158,41 @@ def _cmd_mjcf(args: argparse.Namespace) -> int:
     return 0
 
 
+def _split(text: str, kind: Callable[[str], object], what: str) -> list:
+    items = [item.strip() for item in text.split(",") if item.strip()]
+    if not items:
+        raise ValueError(f"--{what} needs at least one value")
+    try:
+        return [kind(item) for item in items]
+    except ValueError:
+        raise ValueError(f"--{what} {text!r}: expected comma-separated values") from None
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from mjsusp.sweep import grid, run_sweep
+
+    specs = grid(
+        _split(args.controllers, str, "controllers"),
+        _split(args.cargo, float, "cargo"),
+        _split(args.road, str, "road"),
+        _split(args.speed, float, "speed"),
+        _split(args.seeds, int, "seeds") if args.seeds else [None],
+        duration=args.duration,
+        mode=args.mode,
+        vehicle=load_vehicle(args.vehicle),
+        dt=args.dt,
+        log_rate=args.log_rate,
+    )
+    for spec in specs:  # every bad value named before anything runs
+        spec.check()
+        spec.design()
+        spec.vehicle.loaded(spec.cargo)
+    _check_writable_dir(args.out)
+    rows = run_sweep(specs, args.out, scheduler=args.scheduler)
+    print(f"{len(rows)} runs; wrote {Path(args.out) / 'results.csv'}")
+    return 0
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     from mjsusp.validate import format_table, run_suite, write_results
 
@@ -174,6 +209,27 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     broken = [c for c in checks if not c.passed]
     print(f"{len(checks) - len(broken)} of {len(checks)} checks within their bounds", file=sys.stderr)
     return 1 if broken else 0
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from mjsusp.gl import GLBackendError  # mjsusp.render picks MUJOCO_GL before it imports mujoco
+
+    try:
+        from mjsusp import render
+
+        video = render.VideoSpec(camera=args.camera, width=args.width, height=args.height, fps=args.fps,
+                                 slowdown=args.slowdown, start=args.start, strip=args.strip)
+        spec = _run_spec(args)
+        if args.frame is None:
+            path = render.render_video(spec, args.out, video, compare=args.compare)
+            what = f"{len(video.frame_times(spec.duration))} frames at {video.fps:g} fps"
+        else:
+            path = render.render_png(spec, args.out, args.frame, video, compare=args.compare)
+            what = f"the frame at t = {args.frame:g} s"
+    except GLBackendError as error:
+        raise ValueError(str(error)) from None
+    print(f"wrote {path} ({what}, {video.width}x{video.height}, {video.camera} camera, MUJOCO_GL={render.BACKEND})")
+    return 0
 
 
 def _cmd_errata(args: argparse.Namespace) -> int:
@@ -258,11 +314,42 @@ def build_parser() -> argparse.ArgumentParser:
     mjcf.add_argument("--out", metavar="FILE.xml", required=True)
     mjcf.set_defaults(run=_cmd_mjcf)
 
+    sweep = commands.add_parser("sweep", help="a grid of runs (resumable), locally or on a dask cluster")
+    sweep.add_argument("--controllers", required=True, help="comma-separated designs or design files")
+    sweep.add_argument("--cargo", required=True, help="comma-separated cargo masses, kg")
+    sweep.add_argument("--road", required=True, help="comma-separated roads")
+    sweep.add_argument("--speed", default="20", help="comma-separated speeds, m/s (default 20)")
+    sweep.add_argument("--seeds", default="", help="comma-separated road seeds (default 0)")
+    sweep.add_argument("--duration", type=_positive, default=180.0, help="s (default 180)")
+    sweep.add_argument("--mode", choices=("linear", "nonlinear"), default="nonlinear")
+    sweep.add_argument("--dt", type=_positive, default=0.001)
+    sweep.add_argument("--log-rate", type=_positive, default=100.0)
+    _add_vehicle(sweep)
+    sweep.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler, e.g. tcp://host:8786")
+    sweep.add_argument("--out", metavar="DIR", required=True)
+    sweep.set_defaults(run=_cmd_sweep)
+
     validate = commands.add_parser("validate", help="cross-validate the MuJoCo truck against the linear model")
     validate.add_argument("--quick", action="store_true", help="a subset (seconds), as the tests run it")
     validate.add_argument("--json", action="store_true")
     validate.add_argument("--out", metavar="DIR", help="write validation.csv, validation.json and plots/*.png")
     validate.set_defaults(run=_cmd_validate)
+
+    render = commands.add_parser("render", help="off-screen video of a rollout (MP4), or one frame (PNG)")
+    _add_run_arguments(render, controller_required=True)
+    render.set_defaults(duration=10.0)
+    render.add_argument("--camera", default="chase", help="chase (behind and above) or side (default chase)")
+    render.add_argument("--compare", metavar="CONTROLLER", help="a second run under this controller, stacked below")
+    render.add_argument("--width", type=int, default=640, help="frame width, px (default 640)")
+    render.add_argument("--height", type=int, default=480, help="frame height, px (default 480)")
+    render.add_argument("--fps", type=_positive, default=30.0, help="frames per second of video (default 30)")
+    render.add_argument("--slowdown", type=_positive, default=1.0,
+                        help="video seconds per simulated second (default 1: real time)")
+    render.add_argument("--start", type=float, default=0.0, help="simulated time of the first frame, s (default 0)")
+    render.add_argument("--strip", action="store_true", help="plot heave acceleration and actuator forces below")
+    render.add_argument("--frame", type=float, metavar="T", help="write only the frame at simulated time T s (PNG)")
+    render.add_argument("--out", metavar="FILE.mp4", required=True, help="FILE.mp4, or FILE.png with --frame")
+    render.set_defaults(run=_cmd_render)
 
     errata = commands.add_parser("errata", help="the thesis's errata and how the package handles each")
     errata.set_defaults(run=_cmd_errata)

@@ -32,8 +32,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
-import scipy.linalg
 
 from mjsusp.designs import ControllerDesign
 from mjsusp.linear import half_car
@@ -94,6 +94,8 @@ class FeedbackLaw:
         (nu, nsensordata).
     offset : numpy.ndarray
         (nstep + 1, nu): the road's part of every actuator's ctrl at each step, N.
+    offset_road : numpy.ndarray
+        (nstep + 1, 2): the road heights under the front and rear wheel the offsets were made from, m.
     gain : numpy.ndarray
         G (2 × 8) on the half-car state of the truck it is applied to.
     power_limits : numpy.ndarray or None
@@ -107,6 +109,7 @@ class FeedbackLaw:
     K: np.ndarray
     K_previous: np.ndarray
     offset: np.ndarray
+    offset_road: np.ndarray
     gain: np.ndarray
     power_limits: np.ndarray | None
     velocity_columns: np.ndarray
@@ -164,7 +167,7 @@ def feedback_law(
     velocity_columns = np.array(
         [_column(truck_model, "suspension_front_vel"), _column(truck_model, "suspension_rear_vel")]
     )
-    return FeedbackLaw(K, K_previous, offset, gain, limits, velocity_columns, suspension)
+    return FeedbackLaw(K, K_previous, offset, np.column_stack(road), gain, limits, velocity_columns, suspension)
 
 
 def limit_power(force: np.ndarray, velocity: np.ndarray, limits: np.ndarray) -> np.ndarray:
@@ -173,29 +176,43 @@ def limit_power(force: np.ndarray, velocity: np.ndarray, limits: np.ndarray) -> 
     return np.clip(force, -bound, bound)
 
 
-def sampled_spectral_radius(design: ControllerDesign, truck_model: TruckModel, dt: float) -> float:
-    """Spectral radius of the closed loop sampled every ``dt`` s (linear half car, control held over a step)."""
-    model = half_car(truck_model.truck)
-    n, m = model.A.shape[0], model.B.shape[1]
-    block = np.zeros((n + m, n + m))
-    block[:n, :n], block[:n, n:] = model.A, model.B
-    transition = scipy.linalg.expm(block * dt)
-    closed = transition[:n, :n] - transition[:n, n:] @ design.feedback_gain(truck_model.truck)
-    return float(np.max(np.abs(np.linalg.eigvals(closed))))
+def closed_loop_transition(truck_model: TruckModel, law: FeedbackLaw) -> np.ndarray:
+    """MuJoCo's step under ``law`` at static equilibrium, linearised: the map of [x_k, x_{k−1}] to [x_{k+1}, x_k].
+
+    x holds the positions and velocities of the heave, pitch and suspension joints (the drive and wheel-spin
+    joints are decoupled from them); the law's use of the previous step's velocities makes the loop's state
+    twice as long (``mujoco.mjd_transitionFD`` gives A, B and the sensors' C; the law reads only position and
+    velocity sensors, on which the sensors' D is zero).
+    """
+    model = truck_model.model
+    data = mujoco.MjData(model)
+    truck_model.set_initial_state(data, float(law.offset_road[0, 0]), float(law.offset_road[0, 1]), 0.0)
+    mujoco.mj_forward(model, data)
+    data.ctrl[:] = (law.K + law.K_previous) @ data.sensordata + law.offset[0]
+    nx = 2 * model.nv + model.na
+    a, b = np.zeros((nx, nx)), np.zeros((nx, model.nu))
+    c, d = np.zeros((model.nsensordata, nx)), np.zeros((model.nsensordata, model.nu))
+    mujoco.mjd_transitionFD(model, data, 1e-6, True, a, b, c, d)
+    augmented = np.block([[a + b @ law.K @ c, b @ law.K_previous @ c], [np.eye(nx), np.zeros((nx, nx))]])
+    dofs = [truck_model.heave.qvel, truck_model.pitch.qvel, truck_model.suspension_front.qvel,
+            truck_model.suspension_rear.qvel]
+    keep = dofs + [model.nv + i for i in dofs]
+    keep = keep + [nx + i for i in keep]
+    return augmented[np.ix_(keep, keep)]
 
 
-def check_timestep(design: ControllerDesign, truck_model: TruckModel, dt: float) -> None:
-    """Refuse a timestep at which the sampled closed loop is unstable (the run would diverge).
+def check_timestep(design: ControllerDesign, truck_model: TruckModel, law: FeedbackLaw, dt: float) -> None:
+    """Refuse a timestep at which MuJoCo's sampled closed loop is unstable (the run would diverge).
 
     Raises
     ------
     ValueError
         Naming the design, the timestep, the spectral radius and the fastest closed-loop pole.
     """
-    radius = sampled_spectral_radius(design, truck_model, dt)
+    radius = float(np.max(np.abs(np.linalg.eigvals(closed_loop_transition(truck_model, law)))))
     if radius >= 1.0:
         model = half_car(truck_model.truck)
-        fastest = np.max(np.abs(np.linalg.eigvals(model.A - model.B @ design.feedback_gain(truck_model.truck))))
+        fastest = np.max(np.abs(np.linalg.eigvals(model.A - model.B @ law.gain)))
         raise ValueError(
             f"dt {dt:g} s is too large for {design.name}: the sampled closed loop is unstable (spectral radius "
             f"{radius:.3g}; fastest closed-loop pole {fastest:.0f} rad/s); use a smaller --dt"

@@ -205,7 +205,6 @@ def prepare(spec: RunSpec) -> PreparedRun:
         raise ValueError(f"road {road.name} is {road.length:g} m long, the run needs {needed:g} m")
     nonlinear = spec.mode == "nonlinear"
     truck_model = _truck_model(truck, road, design.force_limit if nonlinear else None, nonlinear, spec.dt)
-    check_timestep(design, truck_model, spec.dt)
     # one step beyond the run, so that the last snapshot's command has its road input too
     t = spec.dt * np.arange(spec.nstep + 2)
     front, rear = truck_model.wheel_x(spec.speed * t)
@@ -218,6 +217,7 @@ def prepare(spec: RunSpec) -> PreparedRun:
         (road_rate[:, 0], road_rate[:, 1]),
         apply_limits=nonlinear,
     )
+    check_timestep(design, truck_model, law, spec.dt)
     return PreparedRun(spec, design, truck_model, law, road_start, road_rate)
 
 

@@ -26,16 +26,16 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
 import numpy as np
 import scipy.linalg
 import scipy.signal
 
+from mjsusp.controller import closed_loop_transition
 from mjsusp.designs import ControllerDesign, load_design
 from mjsusp.linear import half_car
 from mjsusp.lqr import design_gains
 from mjsusp.road import Road
-from mjsusp.rollout import RunResult, RunSpec, _initial_state, prepare, simulate
+from mjsusp.rollout import RunResult, RunSpec, prepare, simulate
 from mjsusp.vehicle import GRAVITY, Vehicle
 
 QUANTITIES = (
@@ -186,27 +186,9 @@ def mujoco_modes(controller: str | ControllerDesign, cargo: float, dt: float = 0
     spec = RunSpec(controller=controller, cargo=cargo, road=flat_road(), duration=1.0, mode="linear", dt=dt,
                    speed=1.0)
     run = prepare(spec)
-    tm, model = run.truck_model, run.truck_model.model
-    data = mujoco.MjData(model)
-    _initial_state(run, model, data)
-    data.qvel[tm.drive.qvel] = 0.0
-    mujoco.mj_forward(model, data)
-    data.ctrl[:] = run.law.K @ data.sensordata + run.law.K_previous @ data.sensordata + run.law.offset[0]
-    nx = 2 * model.nv + model.na
-    a = np.zeros((nx, nx))
-    b = np.zeros((nx, model.nu))
-    c = np.zeros((model.nsensordata, nx))
-    d = np.zeros((model.nsensordata, model.nu))
-    mujoco.mjd_transitionFD(model, data, 1e-6, True, a, b, c, d)
-    # x_{k+1} = A x_k + B u_k, u_k = K·(C x_k) + K_prev·(C x_{k−1}): the law reads only position and velocity
-    # sensors, on which D is zero; the closed loop lives on [x_k, x_{k−1}]
-    law, previous = run.law.K, run.law.K_previous
-    augmented = np.block([[a + b @ law @ c, b @ previous @ c], [np.eye(nx), np.zeros((nx, nx))]])
-    dofs = [tm.heave.qvel, tm.pitch.qvel, tm.suspension_front.qvel, tm.suspension_rear.qvel]
-    keep = dofs + [model.nv + i for i in dofs]
-    keep = keep + [nx + i for i in keep]
-    eigenvalues = np.linalg.eigvals(augmented[np.ix_(keep, keep)])
-    eigenvalues = eigenvalues[np.argsort(-np.abs(eigenvalues))][: len(keep) // 2]  # the rest: the law's memory
+    transition = closed_loop_transition(run.truck_model, run.law)
+    eigenvalues = np.linalg.eigvals(transition)
+    eigenvalues = eigenvalues[np.argsort(-np.abs(eigenvalues))][: transition.shape[0] // 2]  # the rest: the law's memory
     return np.log(eigenvalues.astype(complex)) / dt
 
 
@@ -321,6 +303,8 @@ def convergence(case: Case, steps: Iterable[float] = (0.002, 0.001, 0.0005)) -> 
 #: 3.2 % and 6.3 % off, at 0.25 ms 0.8 % and 1.6 %). Their signals agree to 0.4 % already at 1 ms, these modes
 #: being critically damped and carrying little of the response.
 MODAL_DT = {"heavily_road_holding_half": 0.0001, "heavily_road_holding_quarter": 0.0001}
+#: heavily road holding is unstable sampled at 2 ms (spectral radius 1.66 at 9 t): its convergence starts at 1 ms
+CONVERGENCE_DT = {"heavily_road_holding_half": (0.001, 0.0005, 0.00025)}
 HALF_CAR_COSTS = ("ride_quality", "ride_quality_pitch", "road_holding", "heavily_road_holding")
 
 
@@ -356,7 +340,8 @@ def suite(quick: bool) -> list[tuple[str, Job]]:
         jobs += [_job(f"LQR cost {w} {cargo:g}", lambda w=w, m=cargo: lqr_cost(w, m)) for w in HALF_CAR_COSTS]
     for controller in ("passive", "ride_quality_half", "ride_quality_quarter", "heavily_road_holding_half"):
         case = Case(controller, 9000.0, "iso-C", duration=20.0)
-        jobs.append(_job(f"convergence {controller}", lambda case=case: convergence(case)))
+        steps = CONVERGENCE_DT.get(controller, (0.002, 0.001, 0.0005))
+        jobs.append(_job(f"convergence {controller}", lambda case=case, steps=steps: convergence(case, steps)))
     return jobs
 
 
