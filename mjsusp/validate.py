@@ -290,9 +290,15 @@ def convergence(case: Case, steps: Iterable[float] = (0.002, 0.001, 0.0005)) -> 
         checks.append(Check("convergence", sized.name, "zddot_cg NRMSE", error, math.inf))
     for (dt_1, e_1), (dt_2, e_2) in zip(errors, errors[1:]):
         order = math.log(e_1 / e_2) / math.log(dt_1 / dt_2)
-        # the order must be positive: the error falls as dt falls
+        # The error must fall as dt falls (order > 0.5), unless it has reached the floor that dt does not
+        # touch: the exact kinematics of the MuJoCo truck against the small-angle linear model, a relative
+        # error that grows with the road's amplitude (passive, 9 t, 20 s: 0.20 % on ISO C, 0.05 % on ISO B,
+        # 1.05 % on the sines road, the same at 1, 0.5 and 0.25 ms). At the floor (below a tenth of the
+        # bound) the order is reported but not judged.
+        at_floor = e_2 < 0.1 * NRMSE_BOUNDS["zddot_cg"]
         checks.append(Check("convergence", f"{case.controller} {case.cargo:g} kg {case.road}",
-                            f"order {dt_1 * 1e3:g}->{dt_2 * 1e3:g} ms", 1.0 / max(order, 1e-9), 2.0, order))
+                            f"order {dt_1 * 1e3:g}->{dt_2 * 1e3:g} ms", 0.0 if at_floor else 1.0 / max(order, 1e-9),
+                            2.0, order))
     return checks
 
 
@@ -362,7 +368,7 @@ def format_table(checks: list[Check]) -> str:
     rows = []
     for check in checks:
         if check.kind == "convergence" and check.quantity.startswith("order"):
-            error, bound = f"order {check.mujoco:.2f}", "> 0.5"
+            error, bound = f"order {check.mujoco:.2f}", "> 0.5" if check.error else "(at floor)"
         elif math.isinf(check.bound):
             error, bound = f"{100 * check.error:.3f} %", "-"
         else:
