@@ -74,15 +74,16 @@ def run_key(spec: RunSpec) -> str:
 
 def record(result: RunResult) -> dict[str, Any]:
     """What a sweep keeps of a run: its configuration, summary and the figures of ``results.csv``."""
-    from mjsusp.metrics import run_metrics
+    from mjsusp.metrics import performance_index, run_metrics
 
     spec = result.spec
-    return {
-        "key": run_key(spec),
-        "configuration": configuration(spec),
-        "summary": result.summary,
-        "row": flat_row(result.summary) | run_metrics(result, spec.vehicle.loaded(spec.cargo)),
-    }
+    truck = spec.vehicle.loaded(spec.cargo)
+    row = flat_row(result.summary) | run_metrics(result, truck)
+    design = spec.design()
+    if design.weights is not None:  # the design's own cost, J at the run's end (eqs 5-14/6-28)
+        index = performance_index(result, design.approach, design.weights, truck)
+        row["performance_index"] = float((index["total"] if isinstance(index, dict) else index)[-1])
+    return {"key": run_key(spec), "configuration": configuration(spec), "summary": result.summary, "row": row}
 
 
 def flat_row(summary: dict[str, Any]) -> dict[str, Any]:
