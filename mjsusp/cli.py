@@ -193,6 +193,15 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from mjsusp.reproduce import reproduce
+
+    _check_writable_dir(args.out)
+    path = reproduce(Path(args.out), quick=args.quick, scheduler=args.scheduler)
+    print(f"wrote {path}")
+    return 0
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     from mjsusp.validate import format_table, run_suite, write_results
 
@@ -328,6 +337,12 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler, e.g. tcp://host:8786")
     sweep.add_argument("--out", metavar="DIR", required=True)
     sweep.set_defaults(run=_cmd_sweep)
+
+    reproduce = commands.add_parser("reproduce", help="the thesis's study end to end: DIR/report.md")
+    reproduce.add_argument("--out", metavar="DIR", required=True)
+    reproduce.add_argument("--quick", action="store_true", help="shorter runs, fewer cases (under 3 minutes)")
+    reproduce.add_argument("--scheduler", metavar="ADDRESS", help="run the gain-set sweep on a dask cluster")
+    reproduce.set_defaults(run=_cmd_reproduce)
 
     validate = commands.add_parser("validate", help="cross-validate the MuJoCo truck against the linear model")
     validate.add_argument("--quick", action="store_true", help="a subset (seconds), as the tests run it")

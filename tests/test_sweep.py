@@ -1,0 +1,74 @@
+import csv
+
+import pytest
+
+from mjsusp.sweep import Store, grid, run_key, run_sweep
+
+
+def specs():
+    return grid(["passive", "ride_quality_half"], [0.0, 18000.0], ["rough"], duration=3.0, mode="nonlinear")
+
+
+def read(path):
+    with open(path) as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_sweep_writes_one_row_a_run_and_closes_each_energy_balance(tmp_path):
+    rows = run_sweep(specs(), tmp_path, progress=False)
+    table = read(tmp_path / "results.csv")
+    assert len(rows) == len(table) == 4
+    assert [(r["controller"], float(r["cargo"])) for r in table] == [
+        ("passive", 0.0), ("passive", 18000.0), ("ride_quality_half", 0.0), ("ride_quality_half", 18000.0)]
+    for row in table:
+        assert abs(float(row["energy_balance_residual"])) < 0.01
+        assert float(row["EI_R_hp2s"]) >= 0 and "wk_rms_zddot_cg" in row
+
+
+def test_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path):
+    grid_specs = specs()
+    stored = []
+
+    def interrupt(entry):
+        stored.append(entry["key"])
+        if len(stored) == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(grid_specs, tmp_path / "a", progress=False, on_run=interrupt)
+    store = Store(tmp_path / "a")
+    assert sum(store.has(run_key(s)) for s in grid_specs) == 2
+    computed = []
+    run_sweep(grid_specs, tmp_path / "a", progress=False, on_run=lambda entry: computed.append(entry["key"]))
+    assert sorted(computed) == sorted(set(run_key(s) for s in grid_specs) - set(stored))
+    run_sweep(grid_specs, tmp_path / "b", progress=False)
+    assert read(tmp_path / "a" / "results.csv") == read(tmp_path / "b" / "results.csv")
+    again = []
+    run_sweep(grid_specs, tmp_path / "a", progress=False, on_run=lambda entry: again.append(entry))
+    assert again == []
+
+
+def test_dask_cluster_gives_identical_results(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    grid_specs = specs()
+    local = run_sweep(grid_specs, tmp_path / "local", progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
+                                  processes=True) as cluster:
+        remote = run_sweep(grid_specs, tmp_path / "dask", scheduler=cluster.scheduler_address, progress=False)
+    assert remote == local
+    assert read(tmp_path / "local" / "results.csv") == read(tmp_path / "dask" / "results.csv")
+
+
+def test_cli_sweep_and_bad_input(cli, tmp_path):
+    result = cli("sweep", "--controllers", "passive,ride_quality_quarter", "--cargo", "0,9000", "--road", "iso-C",
+                 "--speed", "20", "--duration", "2", "--out", str(tmp_path / "s"))
+    assert result.returncode == 0, result.stderr
+    assert len(read(tmp_path / "s" / "results.csv")) == 4
+    bad = cli("sweep", "--controllers", "passive,comfy", "--cargo", "0", "--road", "rough", "--duration", "2",
+              "--out", str(tmp_path / "t"))
+    assert bad.returncode == 2 and "comfy" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
+    bad = cli("sweep", "--controllers", "passive", "--cargo", "0,x", "--road", "rough", "--out", str(tmp_path / "t"))
+    assert bad.returncode == 2 and "--cargo" in bad.stderr
+    bad = cli("sweep", "--controllers", "passive", "--cargo", "0", "--road", "rough", "--duration", "2",
+              "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path / "t"))
+    assert bad.returncode == 2 and "scheduler" in bad.stderr
