@@ -66,7 +66,7 @@ VISUAL_CG_HEIGHT = TABLE_1_2_HUB_DROP  # m, the body is drawn as if its CG were 
 CAMERA_TARGET_HEIGHT = 1.3  # m above the road, where the cameras look (the body's middle)
 SIDE_CAMERA = (0.0, -10.5, 2.0)  # m, side camera from the truck's middle at the road (x, y, z)
 CHASE_CAMERA = (-11.0, -5.0, 4.5)  # m, chase camera from the truck's middle at the road
-CHASE_TARGET_AHEAD = 2.5  # m, the chase camera looks this far ahead of the truck's middle
+CHASE_TARGET_AHEAD = 1.0  # m, the chase camera looks this far ahead of the truck's middle
 FRONT_OVERHANG = 1.45  # m ahead of the front axle (frame rails, visual)
 REAR_OVERHANG = 1.8  # m behind the rear axle (frame rails, visual)
 

@@ -8,6 +8,10 @@ from pathlib import Path
 
 import pytest
 
+from mjsusp.gl import choose_backend
+
+choose_backend()  # MUJOCO_GL for off-screen rendering (EGL, else OSMesa), before any test module imports mujoco
+
 DATA = Path(__file__).parent / "data"
 
 
