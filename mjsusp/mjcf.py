@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 from xml.etree import ElementTree
 
 import mujoco
@@ -131,27 +132,9 @@ def build_spec(
     return spec
 
 
-def build_model(
-    truck: LoadedTruck,
-    road: Road,
-    *,
-    force_limit: float | None = ACTUATOR_FORCE_LIMIT,
-    tire_liftoff: bool = False,
-    timestep: float = 0.001,
-    hub_drop: float = DEFAULT_HUB_DROP,
-    damping: str = "joint",
-) -> mujoco.MjModel:
-    """The compiled model of :func:`build_spec`."""
-    spec = build_spec(
-        truck,
-        road,
-        force_limit=force_limit,
-        tire_liftoff=tire_liftoff,
-        timestep=timestep,
-        hub_drop=hub_drop,
-        damping=damping,
-    )
-    return spec.compile()
+def build_model(truck: LoadedTruck, road: Road, **options: Any) -> mujoco.MjModel:
+    """The compiled model of :func:`build_spec` (the same keyword options)."""
+    return build_spec(truck, road, **options).compile()
 
 
 def to_xml(spec: mujoco.MjSpec) -> str:
@@ -575,28 +558,9 @@ class TruckModel:
     road_z: np.ndarray
 
     @classmethod
-    def build(
-        cls,
-        truck: LoadedTruck,
-        road: Road,
-        *,
-        force_limit: float | None = ACTUATOR_FORCE_LIMIT,
-        tire_liftoff: bool = False,
-        timestep: float = 0.001,
-        hub_drop: float = DEFAULT_HUB_DROP,
-        damping: str = "joint",
-    ) -> TruckModel:
-        """Build, compile and address the truck on ``road`` (arguments as :func:`build_spec`)."""
-        model = build_model(
-            truck,
-            road,
-            force_limit=force_limit,
-            tire_liftoff=tire_liftoff,
-            timestep=timestep,
-            hub_drop=hub_drop,
-            damping=damping,
-        )
-        return cls.from_model(model, truck, road)
+    def build(cls, truck: LoadedTruck, road: Road, **options: Any) -> TruckModel:
+        """Build, compile and address the truck on ``road`` (keyword options as :func:`build_spec`)."""
+        return cls.from_model(build_model(truck, road, **options), truck, road)
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel, truck: LoadedTruck, road: Road) -> TruckModel:

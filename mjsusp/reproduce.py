@@ -61,8 +61,10 @@ def _ride_section(table: list[dict[str, Any]], duration: float) -> str:
         "",
         ex.markdown_table(table),
         "",
-        f"Half-car control has the lower TI at cargo {crossover['TI_half_better_at'] or 'none'} kg "
-        "(the thesis: above ~9000 kg); quarter-car control has the lower ZI at every cargo: "
+        "Half-car control has the lower TI at "
+        + (", ".join(f"{m:g}" for m in crossover["TI_half_better_at"]) + " kg" if crossover["TI_half_better_at"]
+           else "no cargo mass")
+        + " (the thesis: above ~9000 kg); quarter-car control has the lower ZI at every cargo: "
         f"{crossover['ZI_quarter_better_everywhere']} (the thesis: yes).",
     ])
 

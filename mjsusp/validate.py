@@ -295,7 +295,7 @@ def convergence(case: Case, steps: Iterable[float] = (0.002, 0.001, 0.0005)) -> 
         # error that grows with the road's amplitude (passive, 9 t, 20 s: 0.20 % on ISO C, 0.05 % on ISO B,
         # 1.05 % on the sines road, the same at 1, 0.5 and 0.25 ms). At the floor (below a tenth of the
         # bound) the order is reported but not judged.
-        at_floor = e_2 < 0.1 * NRMSE_BOUNDS["zddot_cg"]
+        at_floor = order <= 0.5 and e_2 < 0.1 * NRMSE_BOUNDS["zddot_cg"]
         checks.append(Check("convergence", f"{case.controller} {case.cargo:g} kg {case.road}",
                             f"order {dt_1 * 1e3:g}->{dt_2 * 1e3:g} ms", 0.0 if at_floor else 1.0 / max(order, 1e-9),
                             2.0, order))
