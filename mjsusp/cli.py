@@ -202,6 +202,18 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_experiment(args: argparse.Namespace) -> int:
+    from mjsusp.reproduce import run_experiment
+    from mjsusp.rollout import write_atomically
+
+    _check_writable_dir(args.out)
+    section = run_experiment(args.name, Path(args.out), quick=args.quick, scheduler=args.scheduler)
+    path = Path(args.out) / f"{args.name}.md"
+    write_atomically(path, section + "\n")
+    print(f"wrote {path} and the tables and figures beside it")
+    return 0
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     from mjsusp.validate import format_table, run_suite, write_results
 
@@ -343,6 +355,13 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--quick", action="store_true", help="shorter runs, fewer cases (under 3 minutes)")
     reproduce.add_argument("--scheduler", metavar="ADDRESS", help="run the gain-set sweep on a dask cluster")
     reproduce.set_defaults(run=_cmd_reproduce)
+
+    experiment = commands.add_parser("experiment", help="one of the thesis's experiments (part of reproduce)")
+    experiment.add_argument("name", choices=("gain-sets", "ride-indices", "energy", "figures"))
+    experiment.add_argument("--out", metavar="DIR", required=True)
+    experiment.add_argument("--quick", action="store_true")
+    experiment.add_argument("--scheduler", metavar="ADDRESS", help="run the gain-set sweep on a dask cluster")
+    experiment.set_defaults(run=_cmd_experiment)
 
     validate = commands.add_parser("validate", help="cross-validate the MuJoCo truck against the linear model")
     validate.add_argument("--quick", action="store_true", help="a subset (seconds), as the tests run it")

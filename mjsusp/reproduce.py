@@ -26,8 +26,31 @@ def _errata() -> str:
     return "## Errata of the thesis and how the package handles them\n\n" + ex.markdown_table(rows)
 
 
+def _pivot(table: list[dict[str, Any]], variant: str, approach: str, weights: str) -> str:
+    """EI_R (hp²·s) as Tables 5.4/6.3 lay it out: a row per truck model, a column per gain set; [printed]."""
+    rows = [r for r in table if (r["variant"], r["approach"], r["weights"]) == (variant, approach, weights)]
+    models = sorted({r["model_cargo"] for r in rows})
+    gains = sorted({r["gains_cargo"] for r in rows})
+    lines = ["| model (cargo) | " + " | ".join(f"G{i + 1} ({g:g} kg)" for i, g in enumerate(gains)) + " |",
+             "|" + "---|" * (len(gains) + 1)]
+    for number, model in enumerate(models, start=1):
+        cells = []
+        for gain in gains:
+            (row,) = [r for r in rows if r["model_cargo"] == model and r["gains_cargo"] == gain]
+            printed = f" [{row['EI_R_printed_hp2s']:g}]" if row["EI_R_printed_hp2s"] is not None else ""
+            cells.append(f"{row['EI_R_hp2s']:,.0f}{printed}")
+        lines.append(f"| #{number} ({model:g} kg) | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def _gain_study_section(table: list[dict[str, Any]], duration: float) -> str:
     verdicts = ex.gain_set_verdicts(table)
+    pivots = []
+    for variant, approach, weights in sorted({(r["variant"], r["approach"], r["weights"]) for r in table}):
+        number = {"quarter": "5.4", "half": "6.3"}[approach] if weights == "ride_quality" else None
+        title = f"EI_R, {approach} car, {weights}, {variant} variant" + (
+            f" (Table {number}: ours [printed])" if number else "")
+        pivots += [f"**{title}**", "", _pivot(table, variant, approach, weights), ""]
     holds = [v for v in verdicts if v["max_cargo_gains_best"]]
     lines = [
         "## 3a. Gain-set study (§5.6.1, §6.5.1; Tables 5.4, 6.3)",
@@ -35,6 +58,9 @@ def _gain_study_section(table: list[dict[str, Any]], duration: float) -> str:
         f"Five truck models × five gain sets (designed at {', '.join(f'{c:g}' for c in sorted({r['gains_cargo'] for r in table}))} kg), "
         f"{duration:g} s on the rough road at 20 m/s, linear mode. EI = ∫P² dt, P = actuator force × suspension "
         "velocity, in hp²·s; the performance index J is the design's own cost at the run's end.",
+        "",
+        *pivots,
+        "Every run (EI_F, EI_R, J):",
         "",
         ex.markdown_table(table),
         "",
@@ -98,35 +124,63 @@ def _energy_section(table: list[dict[str, Any]], verdicts: dict[str, Any], durat
     ])
 
 
+def _settings(quick: bool) -> dict[str, dict[str, Any]]:
+    """Durations and cases of each experiment, full or quick."""
+    if quick:
+        return {
+            "gain-sets": dict(duration=20.0, cargos=(0.0, 18000.0), variants=("physical",),
+                              scenarios=(("quarter", "ride_quality"), ("half", "ride_quality"))),
+            "ride-indices": dict(duration=40.0, cargos=(0.0, 18000.0)),
+            "energy": dict(duration=40.0),
+        }
+    return {"gain-sets": dict(duration=180.0, cargos=CARGOS), "ride-indices": dict(duration=120.0, cargos=CARGOS),
+            "energy": dict(duration=120.0)}
+
+
+EXPERIMENTS = ("gain-sets", "ride-indices", "energy", "figures")
+
+
+def run_experiment(name: str, out: Path, quick: bool = False, scheduler: str | None = None,
+                   progress: bool | None = None) -> str:
+    """Run one experiment into ``out`` (its CSV and PNG files) and return its report section (Markdown)."""
+    if name not in EXPERIMENTS:
+        raise ValueError(f"unknown experiment {name!r} (expected one of {', '.join(EXPERIMENTS)})")
+    out.mkdir(parents=True, exist_ok=True)
+    settings = _settings(quick)
+    if name == "gain-sets":
+        rows = ex.gain_set_study(out / "gain_set_study", scheduler=scheduler, progress=progress,
+                                 **settings["gain-sets"])
+        return _gain_study_section(rows, settings["gain-sets"]["duration"])
+    if name == "ride-indices":
+        rows = ex.ride_indices_study(out, progress=progress, **settings["ride-indices"])
+        return _ride_section(rows, settings["ride-indices"]["duration"])
+    rows, results = ex.energy_study(out, progress=progress, **settings["energy"])
+    if name == "energy":
+        return _energy_section(rows, ex.energy_verdicts(rows), settings["energy"]["duration"])
+    figures = ex.event_figures(results, out / "figures")
+    return ("## 3d. Figures: passive against active ride quality (half car, limited), custom road events\n\n"
+            + "\n".join(f"![{p.stem}]({p.relative_to(out)})" for p in figures))
+
+
 def reproduce(out: Path, quick: bool = False, scheduler: str | None = None, progress: bool | None = None) -> Path:
     """Run every experiment into ``out`` and write ``out/report.md``; return its path."""
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    if quick:
-        gain = dict(duration=20.0, cargos=(0.0, 18000.0), variants=("physical",),
-                    scenarios=(("quarter", "ride_quality"), ("half", "ride_quality")))
-        ride = dict(duration=40.0, cargos=(0.0, 18000.0))
-        energy_duration = 40.0
-    else:
-        gain = dict(duration=180.0, cargos=CARGOS)
-        ride = dict(duration=120.0, cargos=CARGOS)
-        energy_duration = 120.0
-    gain_rows = ex.gain_set_study(out / "gain_set_study", scheduler=scheduler, progress=progress, **gain)
-    ride_rows = ex.ride_indices_study(out, progress=progress, **ride)
-    energy_rows, results = ex.energy_study(out, duration=energy_duration, progress=progress)
+    sections = [run_experiment(name, out, quick, scheduler, progress) for name in ("gain-sets", "ride-indices")]
+    settings = _settings(quick)["energy"]
+    energy_rows, results = ex.energy_study(out, progress=progress, **settings)
     figures = ex.event_figures(results, out / "figures")
-    sections = [
+    sections += [
+        _energy_section(energy_rows, ex.energy_verdicts(energy_rows), settings["duration"]),
+        "## 3d. Figures: passive against active ride quality (half car, limited), custom road events\n\n"
+        + "\n".join(f"![{p.stem}]({p.relative_to(out)})" for p in figures),
+    ]
+    header = [
         "# mjsusp: the thesis's study, reproduced" + (" (quick)" if quick else ""),
         "Made by `mjsusp reproduce" + (" --quick" if quick else "") + f"` in {time.perf_counter() - started:.0f} s. "
         "Tables are also in the CSV files beside this report.",
         _gain_tables(),
-        _gain_study_section(gain_rows, gain["duration"]),
-        _ride_section(ride_rows, ride["duration"]),
-        _energy_section(energy_rows, ex.energy_verdicts(energy_rows), energy_duration),
-        "## 3d. Figures: passive against active ride quality (half car, limited), custom road events\n\n"
-        + "\n".join(f"![{p.stem}]({p.relative_to(out)})" for p in figures),
-        _errata(),
     ]
     path = out / "report.md"
-    ex.write_report(path, sections)
+    ex.write_report(path, header + sections + [_errata()])
     return path

@@ -496,61 +496,64 @@ def _run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: b
     nstep, law = run.spec.nstep, run.law
     sens, ctrl = data.sensordata, data.ctrl  # views: MjData's attribute access is not free
     K, K_previous, offset = law.K, law.K_previous, law.offset
+    ns, nu = model.nsensordata, model.nu
     # the power limit element by element: on two numbers, Python floats beat numpy's call overhead
     limited = []
     if law.power_limits is not None:
         limited = list(zip(law.actuators.tolist(), law.velocity_columns.tolist(), law.power_limits.tolist()))
-    buffer = np.empty((CHUNK_STEPS + 1, model.nsensordata))
-    previous = np.empty(model.nsensordata)  # the snapshot before the one at the chunk's start
-    term = np.empty(model.nu)
-    step1, step2, dot, add, copysign = mujoco.mj_step1, mujoco.mj_step2, np.dot, np.add, math.copysign
-
-    def set_command(step: int, before: np.ndarray) -> None:
-        dot(K, sens, out=ctrl)
-        dot(K_previous, before, out=term)
-        add(ctrl, term, out=ctrl)
-        add(ctrl, offset[step], out=ctrl)
-        for actuator, column, limit in limited:
-            force, velocity = ctrl[actuator], sens[column]
-            if abs(force * velocity) > limit:
-                ctrl[actuator] = copysign(limit / abs(velocity), force)
+    # A row of the buffer holds a snapshot and the offset of its step, so that two consecutive rows are the
+    # whole input of one step's command: ctrl = [K_previous, 0, K, I]·[s_(k−1), o_(k−1), s_k, o_k].
+    buffer = np.empty((CHUNK_STEPS + 1, ns + nu))
+    sensors = buffer[:, :ns]
+    law_on_pair = np.hstack([K_previous, np.zeros((nu, nu)), K, np.eye(nu)])
+    pairs = [buffer[j - 1 : j + 1].reshape(-1) for j in range(1, CHUNK_STEPS + 1)]  # views, made once
+    rows = [buffer[j, :ns] for j in range(CHUNK_STEPS + 1)]
+    previous = np.empty(ns)
+    term = np.empty(nu)
+    step1, step2, dot, copyto, copysign = mujoco.mj_step1, mujoco.mj_step2, np.dot, np.copyto, math.copysign
 
     def complete_snapshot(step: int, before: np.ndarray) -> None:
         """The state's position and velocity stages, its command, then the rest of mj_forward."""
         step1(model, data)
-        set_command(step, before)
+        dot(K, sens, out=ctrl)
+        dot(K_previous, before, out=term)
+        np.add(ctrl, term, out=ctrl)
+        np.add(ctrl, offset[step], out=ctrl)
+        for actuator, column, limit in limited:
+            force, velocity = ctrl[actuator], sens[column]
+            if abs(force * velocity) > limit:
+                ctrl[actuator] = copysign(limit / abs(velocity), force)
         mujoco.mj_forward(model, data)
 
     step1(model, data)
     previous[:] = sens  # the run starts at rest: no earlier velocity than the first
     complete_snapshot(0, previous)
     energy_start = float(data.energy.sum())
-    buffer[0] = sens
+    rows[0][:] = sens
     bar = _progress(nstep, progress)
     start = 0
     while start < nstep:
         count = min(CHUNK_STEPS, nstep - start)
+        buffer[: count + 1, ns:] = offset[start : start + count + 1]
         for j in range(count):
             if j:  # at j = 0 complete_snapshot has done mj_step1 and set the command
                 step1(model, data)
-                dot(K, sens, out=ctrl)  # set_command, inlined: this is the hot loop
-                dot(K_previous, buffer[j - 1], out=term)
-                add(ctrl, term, out=ctrl)
-                add(ctrl, offset[start + j], out=ctrl)
+                copyto(rows[j], sens)
+                dot(law_on_pair, pairs[j - 1], out=ctrl)  # the hot loop: one product a step
                 for actuator, column, limit in limited:
                     force, velocity = ctrl[actuator], sens[column]
                     if abs(force * velocity) > limit:
                         ctrl[actuator] = copysign(limit / abs(velocity), force)
             step2(model, data)
-            buffer[j] = sens
-        complete_snapshot(start + count, buffer[count - 1])
-        buffer[count] = sens
-        chunk = Chunk(start, buffer[: count + 1])
+            copyto(rows[j], sens)
+        complete_snapshot(start + count, rows[count - 1])
+        copyto(rows[count], sens)
+        chunk = Chunk(start, sensors[: count + 1])
         _check_chunk(run, chunk, int(data.warning.number.sum()))
         chunk.columns = snapshot_columns(run, chunk)
         for recorder in recorders:
             recorder.record(run, chunk)
-        buffer[0] = buffer[count]
+        copyto(rows[0], rows[count])
         start += count
         if bar is not None:
             bar.update(count)

@@ -8,7 +8,8 @@ Prints:
   on the same model, steps/s, and its ratio to raw ``mj_step``;
 * 25 runs (five cargo masses × five designs) one after the other against the same 25 on ``mujoco.batch.Batch``
   (``simulate_many``), wall time and ratio;
-* the wall time of one 180 s run at 1 ms (``simulate``, road and model build included).
+* the wall time of one 180 s run at 1 ms (``simulate``, road and model build included);
+* with ``--gain-study``, the wall time of the full gain-set study (``mjsusp.experiments``; 100 runs × 180 s).
 
 The 25 runs share five models (one per cargo) and one road, made once: both ways benefit alike.
 
@@ -47,6 +48,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--duration", type=float, default=20.0, help="s of simulated time per run")
+    parser.add_argument("--gain-study", action="store_true",
+                        help="also time the full gain-set study: 100 runs of 180 s (one variant), into a fresh folder")
     args = parser.parse_args()
 
     spec = RunSpec(controller="ride_quality_half", cargo=9000.0, road="rough", duration=args.duration, mode="nonlinear")
@@ -91,6 +94,17 @@ def main() -> None:
     print(f"one 180 s run at 1 ms (nonlinear): {wall:7.2f} s wall, road and model build included (goal < 2 s)")
     linear = best(cold(dataclasses.replace(long_run, mode="linear")), args.repeat)
     print(f"one 180 s run at 1 ms (linear):    {linear:7.2f} s wall")
+    if args.gain_study:
+        import tempfile
+        from pathlib import Path
+
+        from mjsusp.experiments import gain_set_study
+
+        with tempfile.TemporaryDirectory() as folder:
+            start = time.perf_counter()
+            rows = gain_set_study(Path(folder), variants=("physical",), progress=False)
+            wall = time.perf_counter() - start
+        print(f"gain-set study, {len(rows)} runs x 180 s:  {wall:7.1f} s wall (goal < 180 s)")
     print(f"numpy {np.__version__}, mujoco {mujoco.__version__}")
 
 
