@@ -93,3 +93,12 @@ def test_mjcf_writes_a_model_the_viewer_opens(cli, tmp_path):
     assert model.hfield_ncol[0] > 40000 and not data.warning.number.any()
     assert {model.camera(i).name for i in range(model.ncam)} >= {"side", "chase"}
     assert cli("mjcf", "--cargo", "-1", "--road", "rough", "--out", str(out)).returncode == 2
+
+
+def test_design_that_cannot_stabilize_exits_2(cli, tmp_path):
+    design = tmp_path / "blind.toml"
+    design.write_text('approach = "half"\n[weights]\naccelerations = [1.0, 1.0]\nstates = [0, 0, 0, 0, 0, 0, 0, 0]\n')
+    result = cli("simulate", "--controller", str(design), "--cargo", "0", "--road", "rough", "--duration", "2",
+                 "--out", str(tmp_path / "run"))
+    assert result.returncode == 2 and "stabiliz" in result.stderr and "blind" in result.stderr, result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1

@@ -35,3 +35,11 @@ def test_ride_index_crossover_and_energy_verdicts():
     assert verdict["half_saves_more_than_quarter"] and verdict["active_saves_damper_energy"]
     assert not verdict["active_costs_less_than_it_saves"]
     assert markdown_table(energy).count("|") > 10
+
+
+def test_experiment_subcommand(cli, tmp_path):
+    result = cli("experiment", "energy", "--quick", "--out", str(tmp_path / "e"))
+    assert result.returncode == 0, result.stderr
+    section = (tmp_path / "e" / "energy.md").read_text()
+    assert "3c. Energy" in section and (tmp_path / "e" / "energy_by_event.csv").exists()
+    assert cli("experiment", "tea", "--out", str(tmp_path / "e")).returncode == 2
