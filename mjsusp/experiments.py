@@ -31,8 +31,7 @@ from mjsusp.road import custom_events
 from mjsusp.rollout import RunResult, RunSpec, simulate_many, write_atomically
 from mjsusp.sweep import run_sweep, write_results
 from mjsusp.thesis_tables import CARGOS
-from mjsusp.vehicle import HORSEPOWER, Vehicle
-from mjsusp.weights import weight_set
+from mjsusp.vehicle import Vehicle
 
 #: Rear energy indices as printed (Table 5.4 quarter car, Table 6.3 half car; ride quality): [model][gain set]
 PRINTED_EI_R = {
@@ -284,11 +283,6 @@ def event_figures(results: dict[str, RunResult], out: Path, active: str = "half 
     return paths
 
 
-def hp_seconds(joules: float) -> float:
-    """J as hp·s (the unit the thesis's chapter 7 tables seem to read as hp)."""
-    return joules / HORSEPOWER
-
-
 def _fmt(value: Any) -> str:
     if value is None:
         return "–"
@@ -307,18 +301,6 @@ def markdown_table(rows: list[dict[str, Any]], columns: Sequence[str] | None = N
     return "\n".join(lines)
 
 
-def weights_note() -> str:
-    """The weight sets the studies use, for the report."""
-    sets = [weight_set("quarter", "ride_quality"), weight_set("half", "ride_quality")]
-    return "; ".join(f"{s.approach} {s.name}: accelerations {s.accelerations}, states {s.states}" for s in sets)
-
-
 def write_report(path: Path, sections: list[str]) -> None:
     """report.md, written atomically."""
     write_atomically(path, "\n\n".join(sections) + "\n")
-
-
-__all__ = [
-    "design_at", "energy_study", "energy_verdicts", "event_figures", "gain_set_study", "gain_set_verdicts",
-    "markdown_table", "ride_index_crossover", "ride_indices_study", "write_report",
-]

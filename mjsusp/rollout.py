@@ -741,7 +741,13 @@ def _run_batch(
         for j in range(count):
             if j:
                 command(start + j, buffer[:, j - 1])
-            batch.step(stage=mujoco.mjtStage.mjSTAGE_VEL)
+            try:
+                batch.step(stage=mujoco.mjtStage.mjSTAGE_VEL)
+            except mujoco.batch.SimulationError as error:  # a run whose MuJoCo warnings rose
+                raise SimulationDiverged(
+                    f"simulation diverged before t = {(start + j + 1) * runs[0].spec.dt:.4f} s: "
+                    f"{str(error).splitlines()[0]} (try a smaller --dt)"
+                ) from None
             # after the step: position and velocity sensors of the new state, the rest of the step's start
             buffer[:, j + 1] = sens
             buffer[:, j, acceleration_columns] = sens[:, acceleration_columns]

@@ -13,6 +13,7 @@ from mjsusp.rollout import (
     SimulationDiverged,
     StatisticsRecorder,
     TraceRecorder,
+    _simulate_batch,
     prepare,
     run_steps,
     simulate,
@@ -153,6 +154,8 @@ def test_divergence_is_reported_with_time_and_quantity():
     broken = dataclasses.replace(run, law=dataclasses.replace(run.law, K=run.law.K * 300.0))
     with pytest.raises(SimulationDiverged, match=r"diverged at t = \d+\.\d+ s: \w+"):
         run_steps(broken, (TraceRecorder(), StatisticsRecorder(), EnergyRecorder()))
+    with pytest.raises(SimulationDiverged, match=r"diverged (at|before) t = \d+\.\d+ s"):
+        _simulate_batch([broken], 0, False)
 
 
 @pytest.mark.parametrize(
