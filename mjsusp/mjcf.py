@@ -44,6 +44,7 @@ DEFAULT_HUB_DROP = 0.0
 TABLE_1_2_HUB_DROP = 0.6  # m, CG height above the hubs (Table 1.2: AC = BD), for the complex model
 ACTUATOR_FORCE_LIMIT = 70000.0  # N, the thesis's actuator code
 DAMPING_MODES = ("joint", "control")
+TIRE_FORCE_MODES = ("actuator", "applied")
 TIRE_FORCE_CEILING = 1e10  # N, upper end of the tire's force range when lift-off is modelled
 ROAD_HALF_WIDTH = 2.0  # m, heightfield half-width along y
 ROAD_BASE = 0.2  # m, heightfield base thickness below its lowest point
@@ -88,6 +89,7 @@ def build_spec(
     timestep: float = 0.001,
     hub_drop: float = DEFAULT_HUB_DROP,
     damping: str = "joint",
+    tire_forces: str = "actuator",
 ) -> mujoco.MjSpec:
     """The truck carrying its cargo on ``road``, as an MjSpec edited from the template scene.
 
@@ -111,7 +113,13 @@ def build_spec(
         ``"control"``: both are zero in the model and the rollout applies them (the ``damper_*`` motors and the
         tire actuators' ctrl) with the velocity at the middle of the step, as it applies its state feedback:
         see :mod:`mjsusp.controller` for why.
+    tire_forces : str
+        ``"actuator"``: the tire actuators act along world z (the linear and limited modes). ``"applied"``: they
+        are inert (zero gain and bias) and the complex model (:mod:`mjsusp.driving`) applies the tire's normal
+        and longitudinal forces in the road's frame to the wheels itself.
     """
+    if tire_forces not in TIRE_FORCE_MODES:
+        raise ValueError(f"tire_forces must be one of {', '.join(TIRE_FORCE_MODES)}, got {tire_forces!r}")
     if damping not in DAMPING_MODES:
         raise ValueError(f"damping must be one of {', '.join(DAMPING_MODES)}, got {damping!r}")
     if force_limit is not None and not force_limit > 0:
@@ -124,7 +132,7 @@ def build_spec(
     _set_cargo(spec, truck)
     for axle in AXLES:
         _set_axle(spec, truck, axle, hub_drop, damping == "joint")
-    _set_tires(spec, truck, tire_liftoff, damping == "joint")
+    _set_tires(spec, truck, tire_liftoff, damping == "joint", tire_forces == "applied")
     _set_active_suspension(spec, force_limit)
     _set_visual_layout(spec, truck, hub_drop)
     _set_road(spec, road)
@@ -332,14 +340,20 @@ def _set_wheel_visuals(spec: mujoco.MjSpec, axle: str, radius: float) -> None:
         spoke.pos = [SPOKE_SHARE * radius, spoke.pos[1], spoke.pos[2]]
 
 
-def _set_tires(spec: mujoco.MjSpec, truck: LoadedTruck, liftoff: bool, velocity_bias: bool) -> None:
+def _set_tires(spec: mujoco.MjSpec, truck: LoadedTruck, liftoff: bool, velocity_bias: bool, inert: bool) -> None:
     """The tire spring-dampers: F = ctrl − kt·length − bt·velocity, clipped at 0 when lift-off is modelled.
 
-    Without ``velocity_bias`` the damping term is left to the ctrl (``damping="control"``).
+    Without ``velocity_bias`` the damping term is left to the ctrl (``damping="control"``); ``inert`` zeroes
+    gain and bias (the complex model applies the tire forces itself).
     """
     for axle in AXLES:
         parameters = axle_parameters(truck, axle)
         actuator = spec.actuator(f"tire_{axle}")
+        if inert:
+            actuator.gainprm = _padded([0.0])
+            actuator.biasprm = _padded([])
+            actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
+            continue
         actuator.gainprm = _padded([1.0])
         bt = parameters.tire_damping if velocity_bias else 0.0
         actuator.biasprm = _padded([0.0, -parameters.tire_stiffness, -bt])
@@ -532,6 +546,12 @@ class TruckModel:
         World (= road) x of the CG at qpos[drive] = 0, m.
     road_x, road_z : numpy.ndarray
         The heightfield's column positions and surface heights (its own float32 data), m.
+    spin_front, spin_rear : JointAddress
+        Wheel-spin joints (rad, about +y: positive when rolling forward, relative to the axle).
+    drive_torque : int
+        Actuator id of the driveline's torque on the rear wheels (N m).
+    wheel_bodies : tuple[int, int]
+        Body ids of the front and rear wheels (their origins are the hubs).
     """
 
     model: mujoco.MjModel
@@ -556,6 +576,10 @@ class TruckModel:
     x_start: float
     road_x: np.ndarray
     road_z: np.ndarray
+    spin_front: JointAddress
+    spin_rear: JointAddress
+    drive_torque: int
+    wheel_bodies: tuple[int, int]
 
     @classmethod
     def build(cls, truck: LoadedTruck, road: Road, **options: Any) -> TruckModel:
@@ -584,12 +608,16 @@ class TruckModel:
             tire_rear=tire_ids[1],
             sensors=sensor_slices(model),
             tire_preload=static_tire_loads(truck),
-            tire_stiffness=tuple(-float(model.actuator_biasprm[i, 1]) for i in tire_ids),
+            tire_stiffness=(truck.front.tire_stiffness, truck.rear.tire_stiffness),
             tire_damping=(truck.front.tire_damping, truck.rear.tire_damping),
             wheel_x_offsets=(truck.cg_to_front, -truck.cg_to_rear),
             x_start=float(model.body("chassis").pos[0]),
             road_x=road_x,
             road_z=road_z,
+            spin_front=joint_address(model, "spin_front"),
+            spin_rear=joint_address(model, "spin_rear"),
+            drive_torque=model.actuator("drive_torque").id,
+            wheel_bodies=(model.body("wheel_front").id, model.body("wheel_rear").id),
         )
 
     def road_height(self, x: np.ndarray | float) -> np.ndarray:

@@ -62,14 +62,145 @@ class CargoParameters:
     max_mass: float = 18000.0  # kg
 
 
+# The complex model of chapter 4 (``mode="nonlinear"``). Where the thesis gives no number the default is chosen
+# and says so; each is a key of the vehicle file.
+
+NON_NEGATIVE = {"non_negative": True}  # field metadata: 0 is a valid value
+
+
+@dataclass(frozen=True)
+class TireParameters:
+    """Longitudinal tire forces: slip friction (eqs 4-8, 4-9, Appendix N) and rolling resistance (eq 4-7).
+
+    Both axles share them (Table 1.2 gives μ = 0.7 and k_max = 0.3 for front and rear alike). The thesis gives
+    neither Appendix N's low-speed threshold nor eq 4-7's constants or the tire pressure: the defaults are
+    chosen. ``slip_speed_min`` is Appendix N's ``vmin``: below it the slip ratio divides by it instead of the
+    speed. The rolling constants give a coefficient F_roll/F_z of 0.0060 at 50 kN and 0.0080 at 200 kN
+    (an axle's load, empty front to loaded rear) at 758 kPa (110 psi), typical of truck tires.
+    """
+
+    friction_coefficient: float = 0.7  # μ, Table 1.2
+    slip_saturation: float = 0.3  # k_max, Table 1.2
+    slip_speed_min: float = 1.0  # m/s, Appendix N's vmin (chosen)
+    pressure: float = 758_423.0  # Pa, 110 psi (chosen)
+    rolling_c1: float = field(default=0.0, metadata=NON_NEGATIVE)  # N
+    rolling_c2: float = field(default=0.004, metadata=NON_NEGATIVE)  # –, times F_z
+    rolling_c3: float = field(default=1000.0, metadata=NON_NEGATIVE)  # Pa, times F_z/P
+    rolling_c4: float = field(default=0.01, metadata=NON_NEGATIVE)  # Pa/N, times F_z²/P
+
+
+@dataclass(frozen=True)
+class EngineParameters:
+    """Full-load torque against engine speed, linear between the points (Figure 4.5's International DT 530).
+
+    Figure 4.5 is not in the text; the thesis gives its peak torque (1288 N m) and power (310 hp). The default
+    map has them: 1288 N m from 1200 to 1400 rpm, 310 hp (231 kW) at 2100 rpm, the governor cutting the torque
+    to 0 at 2500 rpm. Below the first speed the first torque holds (a torque converter lets the engine pull
+    from rest); above the last there is none.
+    """
+
+    speeds: tuple[float, ...] = (600.0, 800.0, 1000.0, 1200.0, 1400.0, 1600.0, 1800.0, 2000.0, 2100.0, 2300.0, 2500.0)
+    torques: tuple[float, ...] = field(
+        default=(700.0, 950.0, 1150.0, 1288.0, 1288.0, 1260.0, 1190.0, 1100.0, 1052.0, 850.0, 0.0),
+        metadata=NON_NEGATIVE,
+    )  # N m
+
+    def __post_init__(self) -> None:
+        if len(self.speeds) != len(self.torques) or len(self.speeds) < 2:
+            raise ValueError("engine.speeds and engine.torques must be lists of one length, at least 2")
+        if any(b <= a for a, b in zip(self.speeds, self.speeds[1:])):
+            raise ValueError(f"engine.speeds must increase strictly, got {list(self.speeds)!r}")
+
+    @property
+    def peak_torque(self) -> float:
+        """N m."""
+        return max(self.torques)
+
+    @property
+    def peak_power(self) -> float:
+        """W, at the map's points."""
+        return max(t * n * math.pi / 30.0 for n, t in zip(self.speeds, self.torques))
+
+
+@dataclass(frozen=True)
+class DrivelineParameters:
+    """Gearbox and final drive (eq 4-6: T_w = r_G·r_FD·T_e), driving the rear wheels.
+
+    The thesis gives no ratios. The defaults are a six-speed automatic of the kind the International 4700
+    carries (3.49 … 0.65) with a 4.33 final drive: 1301 rpm in sixth at 20 m/s. It shifts up above
+    ``upshift_speed`` and down below ``downshift_speed`` (engine rpm), one gear at a time, instantly; the
+    driveline's inertia and losses are not modelled (the engine's work is the work done on the wheels).
+    """
+
+    gear_ratios: tuple[float, ...] = (3.49, 1.86, 1.41, 1.0, 0.75, 0.65)
+    final_drive: float = 4.33
+    upshift_speed: float = 2200.0  # rpm
+    downshift_speed: float = 1100.0  # rpm
+
+    def __post_init__(self) -> None:
+        if not self.gear_ratios:
+            raise ValueError("driveline.gear_ratios must list at least one ratio")
+        if any(b >= a for a, b in zip(self.gear_ratios, self.gear_ratios[1:])):
+            raise ValueError(f"driveline.gear_ratios must decrease from first gear, got {list(self.gear_ratios)!r}")
+        if self.downshift_speed >= self.upshift_speed:
+            raise ValueError(
+                f"driveline.downshift_speed ({self.downshift_speed:g} rpm) must be below upshift_speed "
+                f"({self.upshift_speed:g} rpm)"
+            )
+
+
+@dataclass(frozen=True)
+class CruiseParameters:
+    """The PD cruise controller of Figure 4.6: engine torque = kp·e + kd·ė, e = v_set − v, within [0, map].
+
+    The thesis gives no gains (chosen): on a flat road at 20 m/s the steady error is about 0.04 m/s.
+    """
+
+    proportional_gain: float = 5000.0  # N m per m/s
+    derivative_gain: float = field(default=1000.0, metadata=NON_NEGATIVE)  # N m per m/s²
+
+
+@dataclass(frozen=True)
+class AeroParameters:
+    """Aerodynamic drag, eq 4-5: F_D = ½·C_D·A·ρ·v², along the body's x axis at the CG (no wind)."""
+
+    drag_coefficient: float = 0.8  # Table 1.2
+    frontal_area: float = 5.2  # m², Table 1.2
+    air_density: float = 1.204  # kg/m³, dry air at 20 °C and 101.325 kPa (chosen)
+
+
+@dataclass(frozen=True)
+class BushingParameters:
+    """Suspension springs that stiffen into bushings beyond a travel limit (Figure 7.9).
+
+    Past ``travel_*`` (m, either way from static equilibrium) the bushing adds ``stiffness_*`` (N/m) to the
+    spring's own. Neither is given by the thesis (chosen): ±0.1 m of travel, bushings ten times the springs.
+    """
+
+    travel_front: float = 0.1  # m
+    travel_rear: float = 0.1  # m
+    stiffness_front: float = 4.9e6  # N/m
+    stiffness_rear: float = 1.58e7  # N/m
+
+
 @dataclass(frozen=True)
 class Vehicle:
-    """A pitch-plane truck; the defaults are the thesis's International 4700 (Table 1.2)."""
+    """A pitch-plane truck; the defaults are the thesis's International 4700 (Table 1.2).
+
+    ``tire``, ``engine``, ``driveline``, ``cruise``, ``aero`` and ``bushings`` belong to the complex model of
+    chapter 4 (``mode="nonlinear"``); the linear models use the others only.
+    """
 
     body: BodyParameters = field(default_factory=BodyParameters)
     front: AxleParameters = FRONT_AXLE
     rear: AxleParameters = REAR_AXLE
     cargo: CargoParameters = field(default_factory=CargoParameters)
+    tire: TireParameters = field(default_factory=TireParameters)
+    engine: EngineParameters = field(default_factory=EngineParameters)
+    driveline: DrivelineParameters = field(default_factory=DrivelineParameters)
+    cruise: CruiseParameters = field(default_factory=CruiseParameters)
+    aero: AeroParameters = field(default_factory=AeroParameters)
+    bushings: BushingParameters = field(default_factory=BushingParameters)
 
     @property
     def wheelbase(self) -> float:
@@ -214,17 +345,32 @@ _SECTIONS: dict[str, type] = {
     "front": AxleParameters,
     "rear": AxleParameters,
     "cargo": CargoParameters,
+    "tire": TireParameters,
+    "engine": EngineParameters,
+    "driveline": DrivelineParameters,
+    "cruise": CruiseParameters,
+    "aero": AeroParameters,
+    "bushings": BushingParameters,
 }
 
 
+def _checked_number(name: str, number: Any, non_negative: bool) -> float:
+    if isinstance(number, bool) or not isinstance(number, (int, float)):
+        raise ValueError(f"{name} must be a number, got {number!r}")
+    if not math.isfinite(number) or number < 0 or (number == 0 and not non_negative):
+        kind = "non-negative" if non_negative else "positive"
+        raise ValueError(f"{name} must be {kind} and finite, got {number!r}")
+    return float(number)
+
+
 def vehicle_from_dict(data: dict[str, Any], source: str = "vehicle") -> Vehicle:
-    """Build a Vehicle from the vehicle file's tables; keys left out keep the thesis's values.
+    """Build a Vehicle from the vehicle file's tables; keys left out keep the defaults.
 
     Raises
     ------
     ValueError
-        Naming the key for an unknown section or key, a non-numeric value, or a value that is not
-        positive and finite.
+        Naming the key for an unknown section or key, a non-numeric value, a value that is not positive
+        (or, where 0 is meaningful, not non-negative) and finite, or lists that do not fit together.
     """
     defaults = Vehicle()
     built: dict[str, Any] = {}
@@ -234,17 +380,23 @@ def vehicle_from_dict(data: dict[str, Any], source: str = "vehicle") -> Vehicle:
         if not isinstance(value, dict):
             raise ValueError(f"{source}: {section} must be a table [{section}]")
         base = getattr(defaults, section)
-        names = {f.name for f in dataclasses.fields(base)}
-        changes = {}
+        fields = {f.name: f for f in dataclasses.fields(base)}
+        changes: dict[str, Any] = {}
         for key, number in value.items():
-            if key not in names:
+            if key not in fields:
                 raise ValueError(f"{source}: unknown key {section}.{key}")
-            if isinstance(number, bool) or not isinstance(number, (int, float)):
-                raise ValueError(f"{source}: {section}.{key} must be a number, got {number!r}")
-            if not math.isfinite(number) or number <= 0:
-                raise ValueError(f"{source}: {section}.{key} must be positive and finite, got {number!r}")
-            changes[key] = float(number)
-        built[section] = dataclasses.replace(base, **changes)
+            name = f"{source}: {section}.{key}"
+            non_negative = bool(fields[key].metadata.get("non_negative"))
+            if isinstance(getattr(base, key), tuple):
+                if not isinstance(number, list) or not number:
+                    raise ValueError(f"{name} must be a list of numbers, got {number!r}")
+                changes[key] = tuple(_checked_number(name, item, non_negative) for item in number)
+            else:
+                changes[key] = _checked_number(name, number, non_negative)
+        try:
+            built[section] = dataclasses.replace(base, **changes)
+        except ValueError as error:
+            raise ValueError(f"{source}: {error}") from None
     vehicle = dataclasses.replace(defaults, **built)
     if vehicle.cargo.cg_from_rear_axle >= vehicle.wheelbase:
         raise ValueError(f"{source}: cargo.cg_from_rear_axle must lie inside the wheelbase")
@@ -275,6 +427,6 @@ def vehicle_to_toml(vehicle: Vehicle) -> str:
     for section in _SECTIONS:
         lines.append(f"[{section}]")
         for key, value in dataclasses.asdict(getattr(vehicle, section)).items():
-            lines.append(f"{key} = {value!r}")
+            lines.append(f"{key} = {list(value)!r}" if isinstance(value, tuple) else f"{key} = {value!r}")
         lines.append("")
     return "\n".join(lines)

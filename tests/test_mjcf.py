@@ -53,7 +53,7 @@ def test_data_folders_are_found():
 def test_truck_template_loads_on_its_own():
     model = mujoco.MjModel.from_xml_path(str(assets_dir() / "mjcf" / "truck.xml"))
     assert [model.actuator(i).name for i in range(model.nu)] == [
-        "actuator_front", "actuator_rear", "tire_front", "tire_rear", "damper_front", "damper_rear"]
+        "actuator_front", "actuator_rear", "tire_front", "tire_rear", "damper_front", "damper_rear", "drive_torque"]
 
 
 @pytest.mark.parametrize("cargo", CARGOS)

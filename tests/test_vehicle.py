@@ -81,6 +81,10 @@ def test_vehicle_file_round_trip_and_partial_keys(tmp_path):
     assert vehicle.rear == Vehicle().rear and vehicle.cargo.max_mass == 9000.0
     with pytest.raises(ValueError, match="9000"):
         vehicle.loaded(10000)
+    path.write_text("[tire]\nrolling_c1 = 0\n[driveline]\ngear_ratios = [2.0, 1.0]\n")
+    vehicle = load_vehicle(path)
+    assert vehicle.driveline.gear_ratios == (2.0, 1.0) and vehicle.tire.rolling_c1 == 0.0
+    assert vehicle.engine == Vehicle().engine
 
 
 @pytest.mark.parametrize(
@@ -90,7 +94,17 @@ def test_vehicle_file_round_trip_and_partial_keys(tmp_path):
         ("[front]\ntire_stiffness = 0\n", "front.tire_stiffness"),
         ("[rear]\nwheel_radius = 'big'\n", "rear.wheel_radius"),
         ("[rear]\nspring = 1.0\n", "rear.spring"),
-        ("[engine]\npower = 1.0\n", "[engine]"),
+        ("[gearbox]\nratio = 1.0\n", "[gearbox]"),
+        ("[engine]\npower = 1.0\n", "engine.power"),
+        ("[tire]\nfriction_coefficient = 0\n", "tire.friction_coefficient"),
+        ("[tire]\nrolling_c2 = -0.1\n", "tire.rolling_c2"),
+        ("[engine]\nspeeds = [1000, 900]\ntorques = [1, 2]\n", "engine.speeds"),
+        ("[engine]\ntorques = [100, 200]\n", "engine.speeds and engine.torques"),
+        ("[driveline]\ngear_ratios = 3.0\n", "driveline.gear_ratios"),
+        ("[driveline]\ngear_ratios = [1.0, 2.0]\n", "driveline.gear_ratios"),
+        ("[driveline]\nupshift_speed = 900\n", "downshift_speed"),
+        ("[aero]\nair_density = inf\n", "aero.air_density"),
+        ("[bushings]\ntravel_front = 0\n", "bushings.travel_front"),
         ("[body\n", "not valid TOML"),
         ("[cargo]\ncg_from_rear_axle = 5.0\n", "cg_from_rear_axle"),
     ],

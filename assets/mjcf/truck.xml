@@ -14,7 +14,9 @@
     axle_*    unsprung bodies, 0.6 m below the CG (Table 1.2: AC = BD), on slide joints suspension_* whose axis is
               the chassis's -z: qpos = suspension deflection (sprung minus unsprung, compression positive) and qpos = 0
               is static equilibrium (springref makes the spring carry the sprung share Msf*g or Msr*g there).
-    wheel_*   the wheels, free to spin (no torque: the truck coasts, nothing rolls on the road).
+    wheel_*   the wheels on their spin joints. In the complex model (mode="nonlinear") the rollout applies the
+              tire's road-frame forces to them and the drive_torque motor turns the rear wheels; otherwise
+              nothing rolls on the road and the truck coasts at constant speed.
     Mass properties are explicit <inertial> elements (compiler inertiafromgeom="false"); every geom is visual only.
     There is NO contact in this model: each tire is an explicit spring-damper, a general actuator with a site
     transmission from the world-fixed site tire_reference (at the hub's rest height) to the hub site tire_*:
@@ -258,6 +260,9 @@
          with damping="joint" the joints' own damping acts and these stay at 0. -->
     <motor name="damper_front" joint="suspension_front" gear="1" ctrllimited="false"/>
     <motor name="damper_rear" joint="suspension_rear" gear="1" ctrllimited="false"/>
+    <!-- The driveline's torque on the rear wheels (N m at the wheel; its reaction acts on the axle), set by the
+         complex model's cruise controller (mode="nonlinear"); 0 otherwise. -->
+    <motor name="drive_torque" joint="spin_rear" gear="1" ctrllimited="false"/>
   </actuator>
 
   <sensor>
