@@ -591,7 +591,13 @@ def sines_road(length: float, seed: int | None = 0, spacing: float = DEFAULT_SPA
 
 # ----------------------------------------------------------------------------------------------- dispatch
 
-ROAD_SPECS: tuple[str, ...] = ("rough", "custom", "sines", *(f"iso-{c}" for c in ISO_8608_GD))
+ROAD_SPECS: tuple[str, ...] = ("rough", "custom", "sines", "flat", *(f"iso-{c}" for c in ISO_8608_GD))
+
+
+def flat_road(length: float, spacing: float = DEFAULT_SPACING) -> Road:
+    """A level road at height 0, ``length`` m (rounded up to the grid): the reference of the speed-drop study."""
+    n = _grid_size(length, spacing)
+    return Road("flat", np.zeros(n), spacing, 0.0, None, f"flat road, {(n - 1) * spacing:g} m")
 
 
 def make_road(
@@ -602,7 +608,7 @@ def make_road(
     Parameters
     ----------
     spec : str or Path
-        ``rough``, ``custom``, ``sines``, ``iso-A`` … ``iso-H`` (upper-case class letter), or a path to a
+        ``rough``, ``custom``, ``sines``, ``flat``, ``iso-A`` … ``iso-H`` (upper-case class letter), or a path to a
         ``.csv`` file.
     length : float
         Length the run needs, m (speed × duration + wheelbase). Generated roads are that long, rounded up to
@@ -632,6 +638,8 @@ def make_road(
         return custom_road(length, seed, spacing)
     if text == "sines":
         return sines_road(length, seed, spacing)
+    if text == "flat":
+        return flat_road(length, spacing)
     if text.startswith("iso-") and text[4:] in ISO_8608_GD:
         return iso_road(text[4:], length, seed, spacing)
     raise ValueError(f"unknown road {text!r}: expected one of {', '.join(ROAD_SPECS)} or a path to a .csv file")

@@ -11,9 +11,15 @@ Modes
 -----
 ``linear``
     The plant the LQR was designed on: constant speed, linear tire without lift-off, no actuator limits.
+``limited``
+    The linear plant at constant speed with tire lift-off (the tire force is clipped at 0), the design's force
+    limit (MuJoCo ``forcerange``) and power limit (:func:`mjsusp.controller.limit_power`).
 ``nonlinear``
-    Tire lift-off (the tire force is clipped at 0), the design's force limit (MuJoCo ``forcerange``) and power
-    limit (:func:`mjsusp.controller.limit_power`).
+    The complex model of chapter 4 (:mod:`mjsusp.driving`): the truck drives under its engine, cruise control,
+    tires with slip and lift-off in the road's frame, drag, rolling resistance, bushings and the design's
+    limits; its speed is the outcome, not an input. Its ledger (``energy``) is the whole truck's, from the
+    engine to the road, the air, the tires and the dampers. Runs one at a time (``simulate_many`` steps these
+    specs singly).
 
 Energy ledger (J)
 -----------------
@@ -51,14 +57,16 @@ import mujoco
 import numpy as np
 
 from mjsusp import __version__
+from mjsusp import driving
 from mjsusp.controller import FeedbackLaw, check_timestep, feedback_law, limit_power
 from mjsusp.designs import ControllerDesign, load_design
 from mjsusp.errors import SimulationDiverged
-from mjsusp.mjcf import TruckModel, hub_rest_height
+from mjsusp.mjcf import TABLE_1_2_HUB_DROP, TruckModel, hub_rest_height
 from mjsusp.road import Road, make_road
 from mjsusp.vehicle import Vehicle
 
-MODES = ("linear", "nonlinear")
+MODES = ("linear", "limited", "nonlinear")
+DRIVING_ROAD_SLACK = 1.25  # a driving run's generated road: this times speed × duration (its speed may rise)
 TRACE_COLUMNS = (
     "t", "x", "z_cg", "theta", "zdot_cg", "thetadot", "zddot_cg", "thetaddot", "zddot_sf", "zddot_sr",
     "z_uf", "z_ur", "zdot_uf", "zdot_ur", "z_rf", "z_rr", "susp_defl_f", "susp_defl_r", "susp_vel_f",
@@ -104,6 +112,10 @@ class RunSpec:
         Rows of the trace per second, Hz.
     initial_state : tuple of 8 floats or None
         The half-car state of eq 6-23 at the start (about static equilibrium); None: at rest.
+    engine_torque : float or None
+        ``nonlinear`` mode: hold this engine torque (N m, clipped to the engine's map) instead of cruise control.
+    engine_off_at : float or None
+        ``nonlinear`` mode: the engine gives no torque from this time on, s (None: never).
     """
 
     controller: str | ControllerDesign = "passive"
@@ -117,6 +129,8 @@ class RunSpec:
     dt: float = 0.001
     log_rate: float = 100.0
     initial_state: tuple[float, ...] | None = None
+    engine_torque: float | None = None
+    engine_off_at: float | None = None
 
     def check(self) -> None:
         """Raise ValueError naming the first bad value."""
@@ -125,7 +139,17 @@ class RunSpec:
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"{name.replace('_', '-')} must be a positive number, got {value!r}")
         if self.mode not in MODES:
-            raise ValueError(f"mode must be linear or nonlinear, got {self.mode!r}")
+            raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+        for name in ("engine_torque", "engine_off_at"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if self.mode != "nonlinear":
+                raise ValueError(f"{name.replace('_', '-')} needs mode nonlinear (the truck that drives itself)")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise ValueError(f"{name.replace('_', '-')} must be a non-negative number, got {value!r}")
+        if self.mode == "nonlinear" and self.initial_state is not None:
+            raise ValueError("initial state is for the linear and limited modes; a nonlinear run starts at rest")
         if self.dt > MAX_DT:
             raise ValueError(f"dt {self.dt:g} s is too large (at most {MAX_DT:g} s; 0.5-2 ms is right)")
         every = 1.0 / (self.log_rate * self.dt)
@@ -152,7 +176,8 @@ class RunSpec:
     def make_road(self) -> Road:
         if isinstance(self.road, Road):
             return self.road
-        length = self.speed * self.duration + self.vehicle.wheelbase + ROAD_MARGIN
+        travel = self.speed * self.duration * (DRIVING_ROAD_SLACK if self.mode == "nonlinear" else 1.0)
+        length = travel + self.vehicle.wheelbase + ROAD_MARGIN
         if self.road.lower().endswith(".csv"):
             return make_road(self.road, length, self.seed)  # a file may change between runs: read it each time
         return _generated_road(self.road, length, self.seed)
@@ -190,7 +215,13 @@ class PreparedRun:
     road_rate: np.ndarray  # (nstep + 1, 2): mean road velocity over each step, m/s
 
     @property
-    def nonlinear(self) -> bool:
+    def limited(self) -> bool:
+        """Whether lift-off and the design's limits apply (``limited`` and ``nonlinear`` modes)."""
+        return self.spec.mode != "linear"
+
+    @property
+    def driving(self) -> bool:
+        """Whether this is the complex model (``nonlinear`` mode)."""
         return self.spec.mode == "nonlinear"
 
 
@@ -203,8 +234,10 @@ def prepare(spec: RunSpec) -> PreparedRun:
     needed = spec.speed * spec.duration + truck.wheelbase
     if road.length + 1e-9 < needed:
         raise ValueError(f"road {road.name} is {road.length:g} m long, the run needs {needed:g} m")
-    nonlinear = spec.mode == "nonlinear"
-    truck_model = _truck_model(truck, road, design.force_limit if nonlinear else None, nonlinear, spec.dt)
+    if spec.mode == "nonlinear":
+        return _prepare_driving(spec, design, truck, road)
+    limited = spec.mode == "limited"
+    truck_model = _truck_model(truck, road, design.force_limit if limited else None, limited, spec.dt)
     # one step beyond the run, so that the last snapshot's command has its road input too
     t = spec.dt * np.arange(spec.nstep + 2)
     front, rear = truck_model.wheel_x(spec.speed * t)
@@ -215,10 +248,27 @@ def prepare(spec: RunSpec) -> PreparedRun:
         design,
         (road_start[:-1, 0], road_start[:-1, 1]),
         (road_rate[:, 0], road_rate[:, 1]),
-        apply_limits=nonlinear,
+        apply_limits=limited,
     )
     check_timestep(design, truck_model, law, spec.dt)
     return PreparedRun(spec, design, truck_model, law, road_start, road_rate)
+
+
+def _prepare_driving(spec: RunSpec, design: ControllerDesign, truck, road: Road) -> PreparedRun:
+    """A ``nonlinear`` run: its own model (each run changes its wheel-spin damping), the law without road terms.
+
+    The timestep is checked on the constant-speed model of the same truck: its spring, damper and feedback
+    structure is the one that limits the step.
+    """
+    truck_model = TruckModel.build(
+        truck, road, force_limit=design.force_limit, timestep=spec.dt, damping="control",
+        hub_drop=TABLE_1_2_HUB_DROP, tire_forces="applied",
+    )
+    proxy = _truck_model(truck, road, None, False, spec.dt)
+    no_road = (np.zeros(1), np.zeros(1))
+    check_timestep(design, proxy, feedback_law(proxy, design, no_road, no_road, apply_limits=False), spec.dt)
+    law = feedback_law(truck_model, design, no_road, no_road, apply_limits=True)
+    return PreparedRun(spec, design, truck_model, law, np.zeros((1, 2)), np.zeros((1, 2)))
 
 
 @dataclass
@@ -298,9 +348,11 @@ def snapshot_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
 
 
 class TraceRecorder:
-    """The trace at the log rate: DESIGN's fixed columns, one row every ``log_every`` physics steps."""
+    """The trace at the log rate: DESIGN's fixed columns (and ``columns`` beyond them), one row every ``log_every``
+    physics steps."""
 
-    def __init__(self) -> None:
+    def __init__(self, columns: Sequence[str] = TRACE_COLUMNS) -> None:
+        self.columns = tuple(columns)
         self._rows: list[np.ndarray] = []
 
     def record(self, run: PreparedRun, chunk: Chunk) -> None:
@@ -311,11 +363,11 @@ class TraceRecorder:
             return
         columns = chunk.columns
         offset = np.nonzero(keep)[0] + first
-        self._rows.append(np.column_stack([columns[name][offset] for name in TRACE_COLUMNS]))
+        self._rows.append(np.column_stack([columns[name][offset] for name in self.columns]))
 
     def trace(self) -> np.ndarray:
-        """(rows, len(TRACE_COLUMNS))."""
-        return np.vstack(self._rows) if self._rows else np.empty((0, len(TRACE_COLUMNS)))
+        """(rows, len(columns))."""
+        return np.vstack(self._rows) if self._rows else np.empty((0, len(self.columns)))
 
 
 class StatisticsRecorder:
@@ -374,7 +426,7 @@ class EnergyRecorder:
             self.work[f"actuator_{suffix}"] += float(np.dot(columns[f"act_force_{suffix}"][:-1], v_mid)) * dt
             force = columns[f"tire_force_{suffix}"]
             spring = tm.tire_preload[axle] - tm.tire_stiffness[axle] * columns[f"tire_defl_{suffix}"]
-            if run.nonlinear:  # off the road the spring is slack; where the clip holds the force at 0 on the
+            if run.limited:  # off the road the spring is slack; where the clip holds the force at 0 on the
                 spring = np.maximum(spring, 0.0)  # road, the damper is what takes the spring's force
             damper = (force - spring)[:-1]
             wheel_mid = 0.5 * (columns[f"zdot_u{suffix}"][:-1] + columns[f"zdot_u{suffix}"][1:])
@@ -394,7 +446,7 @@ class EnergyRecorder:
         for axle, suffix in enumerate("fr"):
             kt = tm.tire_stiffness[axle]
             spring = tm.tire_preload[axle] - kt * columns[f"tire_defl_{suffix}"]
-            if run.nonlinear:
+            if run.limited:
                 spring = np.maximum(spring, 0.0)
             total = total + 0.5 * spring**2 / kt
         return np.asarray(total)
@@ -407,9 +459,10 @@ class RunResult:
     spec: RunSpec
     trace: np.ndarray
     summary: dict[str, Any]
+    columns: tuple[str, ...] = TRACE_COLUMNS
 
     def column(self, name: str) -> np.ndarray:
-        return self.trace[:, TRACE_COLUMNS.index(name)]
+        return self.trace[:, self.columns.index(name)]
 
     def write(self, out_dir: str | Path) -> None:
         """Write ``trace.csv`` and ``summary.json`` into ``out_dir``, each atomically."""
@@ -417,7 +470,7 @@ class RunResult:
         out_dir.mkdir(parents=True, exist_ok=True)
         text = io.StringIO()
         writer = csv.writer(text, lineterminator="\n")
-        writer.writerow(TRACE_COLUMNS)
+        writer.writerow(self.columns)
         writer.writerows([[f"{v:.10g}" for v in row] for row in self.trace])
         write_atomically(out_dir / "trace.csv", text.getvalue())
         write_atomically(out_dir / "summary.json", json.dumps(self.summary, indent=2) + "\n")
@@ -592,7 +645,11 @@ def summarize(
     mechanical: tuple[float, float],
 ) -> dict[str, Any]:
     """The run's summary: parameters, statistics, energy ledger with its balance residual, versions."""
-    spec, design = run.spec, run.design
+    return run_summary(run, statistics, constant_speed_ledger(energy, mechanical))
+
+
+def constant_speed_ledger(energy: EnergyRecorder, mechanical: tuple[float, float]) -> dict[str, Any]:
+    """The ledger of a constant-speed run (the module's docstring), with its balance residual."""
     work = energy.work
     dissipated = work["damper_f"] + work["damper_r"] + work["tire_damper_f"] + work["tire_damper_r"]
     stored = (mechanical[1] - mechanical[0]) + (energy.tire_energy_end - (energy.tire_energy_start or 0.0))
@@ -607,6 +664,12 @@ def summarize(
         dissipated=dissipated,
         balance_residual=residual,
     )
+    return ledger
+
+
+def run_summary(run: PreparedRun, statistics: StatisticsRecorder, ledger: dict[str, Any]) -> dict[str, Any]:
+    """Parameters, statistics, the energy ``ledger`` and versions of a finished run."""
+    spec, design = run.spec, run.design
     road = spec.road.name if isinstance(spec.road, Road) else str(spec.road)
     return {
         "controller": design.name,
@@ -625,8 +688,8 @@ def summarize(
         "log_rate": spec.log_rate,
         "vehicle": dataclasses.asdict(spec.vehicle),
         "limits": {
-            "force": design.force_limit if run.nonlinear else None,
-            "power": list(design.power_limits) if run.nonlinear and design.power_limits else None,
+            "force": design.force_limit if run.limited else None,
+            "power": list(design.power_limits) if run.limited and design.power_limits else None,
         },
         "gain": run.law.gain.tolist(),
         **statistics.summary(spec.dt),
@@ -646,6 +709,8 @@ def simulate(spec: RunSpec, progress: bool | None = None) -> RunResult:
         With the time and the quantity that blew up.
     """
     run = prepare(spec)
+    if run.driving:
+        return simulate_driving(run, progress)
     trace, statistics, energy = TraceRecorder(), StatisticsRecorder(), EnergyRecorder()
     mechanical = run_steps(run, (trace, statistics, energy), progress)
     return RunResult(spec, trace.trace(), summarize(run, statistics, energy, mechanical))
@@ -676,6 +741,10 @@ def simulate_many(
         groups.setdefault(_batch_key(spec), []).append(index)
     results: list[RunResult | None] = [None] * len(specs)
     for indices in groups.values():
+        if specs[indices[0]].mode == "nonlinear":  # each driving run changes its own model: one at a time
+            for i in indices:
+                results[i] = simulate(specs[i], progress)
+            continue
         runs = [prepare(specs[i]) for i in indices]
         for i, result in zip(indices, _simulate_batch(runs, nthread, progress)):
             results[i] = result
@@ -768,3 +837,281 @@ def _run_batch(
         bar.close()
     energy_end = energy.sum(axis=1)
     return [(float(a), float(b)) for a, b in zip(energy_start, energy_end)]
+
+
+# ------------------------------------------------------------------------------------ the complex model's runs
+
+DRIVING_TRACE_COLUMNS = TRACE_COLUMNS + driving.TRACE_EXTRA
+
+
+def simulate_driving(run: PreparedRun, progress: bool | None = None) -> RunResult:
+    """Run a prepared ``nonlinear`` run (the complex model) and return its trace and summary."""
+    trace, statistics, energy = TraceRecorder(DRIVING_TRACE_COLUMNS), StatisticsRecorder(), DrivingEnergyRecorder()
+    drive = DrivingSummaryRecorder()
+    with mujoco_warnings_collected():
+        _run_driving(run, (trace, statistics, energy, drive), progress)
+    summary = run_summary(run, statistics, energy.ledger())
+    summary["driving"] = drive.summary(run)
+    summary["hub_drop"] = TABLE_1_2_HUB_DROP
+    return RunResult(run.spec, trace.trace(), summary, DRIVING_TRACE_COLUMNS)
+
+
+def _run_driving(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None) -> None:
+    """Step the complex model; every chunk of per-step rows (``driving.COLUMNS``) goes to ``recorders``.
+
+    Row k holds the state at step k's start and the forces over step k; the run takes one physics step past
+    its end so that its last row has its accelerations too.
+    """
+    spec = run.spec
+    model = run.truck_model.model
+    data = mujoco.MjData(model)
+    command = driving.DriveCommand(spec.speed, spec.engine_torque, spec.engine_off_at)
+    truck = driving.DrivingTruck(run.truck_model, run.law, command, spec.dt)
+    truck.start(data, spec.speed)
+    nstep = spec.nstep
+    buffer = np.empty((CHUNK_STEPS + 1, len(driving.COLUMNS)))
+    step1, step2, apply, fill = mujoco.mj_step1, mujoco.mj_step2, truck.apply, driving.fill_after_step
+    bar = _progress(nstep, progress)
+    chunk_start, j = 0, 0
+    for k in range(nstep + 1):
+        step1(model, data)
+        row = apply(model, data, k)
+        step2(model, data)
+        fill(row, data, truck)
+        buffer[j] = row
+        if k == 0:
+            j = 1
+            continue
+        if k == nstep or j == CHUNK_STEPS:
+            chunk = Chunk(chunk_start, buffer[: j + 1])
+            _check_driving_chunk(run, chunk, int(data.warning.number.sum()))
+            chunk.columns = driving_columns(run, chunk)
+            for recorder in recorders:
+                recorder.record(run, chunk)
+            if bar is not None:
+                bar.update(j)
+            buffer[0] = buffer[j]
+            chunk_start, j = k, 1
+        else:
+            j += 1
+    if bar is not None:
+        bar.close()
+
+
+def _check_driving_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:
+    """Raise SimulationDiverged naming the first bad quantity and its time (or the truck leaving the road)."""
+    rows, dt = chunk.sensordata, run.spec.dt
+    index = driving.INDEX
+    road = run.truck_model
+    checks = {
+        "row": ~np.isfinite(rows).all(axis=1),
+        "susp_defl_f": np.abs(rows[:, index["defl_f"]]) > MAX_DEFLECTION,
+        "susp_defl_r": np.abs(rows[:, index["defl_r"]]) > MAX_DEFLECTION,
+        "front wheel past the road's end": rows[:, index["hub_x_f"]] > road.road_x[-1],
+    }
+    for name, bad in checks.items():
+        if bad.any():
+            row = int(np.argmax(bad))
+            t = (chunk.start + row) * dt
+            if name.startswith("front wheel"):
+                raise SimulationDiverged(
+                    f"the truck reached the end of road {road.road.name} ({road.road_x[-1]:g} m) at t = {t:.4f} s: "
+                    "use a longer road or a shorter duration"
+                )
+            column = "x" if name == "row" else name.replace("susp_", "").replace("defl", "defl")
+            value = rows[row, index[column]] if name != "row" else rows[row].tolist()
+            raise SimulationDiverged(f"simulation diverged at t = {t:.4f} s: {name} = {value} (dt {dt:g} s; try a smaller --dt)")
+    if warnings:
+        raise SimulationDiverged(
+            f"simulation diverged before t = {(chunk.start + rows.shape[0] - 1) * dt:.4f} s: MuJoCo raised "
+            f"{warnings} warning(s) (unstable accelerations; try a smaller --dt)"
+        )
+
+
+def driving_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
+    """The trace's quantities (DESIGN's columns and ``driving.TRACE_EXTRA``) and the ledger's, at every row."""
+    rows = chunk.sensordata
+    truck = run.truck_model.truck
+
+    def column(name: str) -> np.ndarray:
+        return rows[:, driving.INDEX[name]].copy()
+
+    theta, thetadot, thetaddot = column("theta"), column("thetadot"), column("thetaddot")
+    zddot_cg = column("zddot_cg")
+    rotational = np.cos(theta) * thetaddot - np.sin(theta) * thetadot**2
+    rest = hub_rest_height(truck)
+    columns = {
+        "t": np.arange(chunk.start, chunk.start + rows.shape[0]) * run.spec.dt,
+        "x": column("x"), "z_cg": column("z_cg"), "theta": theta, "zdot_cg": column("zdot_cg"),
+        "thetadot": thetadot, "zddot_cg": zddot_cg, "thetaddot": thetaddot,
+        "zddot_sf": zddot_cg + truck.cg_to_front * rotational,
+        "zddot_sr": zddot_cg - truck.cg_to_rear * rotational,
+    }
+    for name in ("speed", "engine_torque", "engine_speed", "gear", "drive_torque", "drag_force", "xdot",
+                 "energy_potential", "energy_kinetic"):
+        columns[name] = column(name)
+    for axle, suffix in (("front", "f"), ("rear", "r")):
+        parameters = getattr(truck, axle)
+        z_u = column(f"hub_z_{suffix}") - rest
+        velocity = column(f"defl_vel_{suffix}")
+        force = column(f"act_force_{suffix}")
+        columns.update({
+            f"z_u{suffix}": z_u,
+            f"zdot_u{suffix}": column(f"hub_vz_{suffix}"),
+            f"z_r{suffix}": column(f"z_road_{suffix}"),
+            f"susp_defl_{suffix}": column(f"defl_{suffix}"),
+            f"susp_vel_{suffix}": velocity,
+            f"tire_defl_{suffix}": z_u - column(f"z_road_{suffix}"),
+            f"tire_force_{suffix}": column(f"normal_{suffix}"),
+            f"act_force_{suffix}": force,
+            f"act_power_{suffix}": force * velocity,
+            f"damper_power_{suffix}": parameters.suspension_damping * velocity**2,
+            f"traction_{suffix}": column(f"traction_{suffix}"),
+            f"slip_{suffix}": column(f"slip_{suffix}"),
+            f"bushing_force_{suffix}": column(f"bushing_force_{suffix}"),
+        })
+    return columns
+
+
+class DrivingEnergyRecorder:
+    """The whole truck's energy ledger (see :mod:`mjsusp.driving`), integrated at every physics step, J.
+
+    Work terms (positive as named): ``engine``, ``actuator_f``/``_r`` (work the actuators do); losses
+    ``drag``, ``rolling_f``/``_r``, ``slip_f``/``_r``, ``damper_f``/``_r``, ``tire_damper_f``/``_r``;
+    ``bushing_f``/``_r`` the work the bushings do (they store, they do not dissipate).
+    """
+
+    WORK = ("engine", "actuator_f", "actuator_r", "bushing_f", "bushing_r")
+    LOSSES = ("drag", "rolling_f", "rolling_r", "slip_f", "slip_r", "damper_f", "damper_r", "tire_damper_f",
+              "tire_damper_r")
+
+    def __init__(self) -> None:
+        self.work = dict.fromkeys(self.WORK + self.LOSSES, 0.0)
+        self.stored_start: dict[str, float] | None = None
+        self.stored_end: dict[str, float] = {}
+        self.mechanical_start = self.mechanical_end = 0.0
+
+    def record(self, run: PreparedRun, chunk: Chunk) -> None:
+        rows, dt = chunk.sensordata, run.spec.dt
+
+        def column(name: str) -> np.ndarray:
+            return rows[:, driving.INDEX[name]]
+
+        def mid(name: str) -> np.ndarray:
+            values = column(name)
+            return 0.5 * (values[:-1] + values[1:])
+
+        def held(name: str) -> np.ndarray:
+            return column(name)[:-1]
+
+        work = self.work
+        work["engine"] += float(np.dot(held("drive_torque"), mid("spin_r"))) * dt
+        theta = held("theta")
+        work["drag"] += float(np.dot(held("drag_force"), np.cos(theta) * mid("xdot") + np.sin(theta) * mid("zdot_cg"))) * dt
+        thetadot_mid = mid("thetadot")
+        for axle, suffix in enumerate("fr"):
+            parameters = run.truck_model.truck.front if axle == 0 else run.truck_model.truck.rear
+            vx, vz = mid(f"hub_vx_{suffix}"), mid(f"hub_vz_{suffix}")
+            c, s = held(f"cos_{suffix}"), held(f"sin_{suffix}")
+            normal_velocity = -s * vx + c * vz  # the hub's velocity along the road normal
+            tangent_velocity = c * vx + s * vz
+            normal, spring = held(f"normal_{suffix}"), held(f"spring_{suffix}")
+            work[f"tire_damper_{suffix}"] -= float(np.dot(normal - spring, normal_velocity)) * dt
+            spin = column(f"spin_{suffix}")
+            wheel_rate_mid = mid(f"spin_{suffix}") - thetadot_mid
+            traction = held(f"traction_{suffix}")
+            implicit = held(f"spin_damping_{suffix}") * np.diff(spin)  # the implicit part of the slip moment
+            slip_power = (traction * tangent_velocity - parameters.wheel_radius * traction * wheel_rate_mid
+                          - implicit * mid(f"spin_{suffix}"))
+            work[f"slip_{suffix}"] -= float(np.sum(slip_power)) * dt
+            work[f"rolling_{suffix}"] -= float(np.dot(held(f"rolling_torque_{suffix}"), wheel_rate_mid)) * dt
+            deflection_rate = mid(f"defl_vel_{suffix}")
+            work[f"damper_{suffix}"] -= float(np.dot(held(f"damper_force_{suffix}"), deflection_rate)) * dt
+            work[f"actuator_{suffix}"] += float(np.dot(held(f"act_force_{suffix}"), deflection_rate)) * dt
+            work[f"bushing_{suffix}"] += float(np.dot(held(f"bushing_force_{suffix}"), deflection_rate)) * dt
+        stored = self._stored(run, rows)
+        if self.stored_start is None:
+            self.stored_start = {name: float(values[0]) for name, values in stored.items()}
+            self.mechanical_start = float(column("energy_potential")[0] + column("energy_kinetic")[0])
+        self.stored_end = {name: float(values[-1]) for name, values in stored.items()}
+        self.mechanical_end = float(column("energy_potential")[-1] + column("energy_kinetic")[-1])
+
+    @staticmethod
+    def _stored(run: PreparedRun, rows: np.ndarray) -> dict[str, np.ndarray]:
+        """Energy in MuJoCo's model (kinetic; gravity and suspension springs), the tire springs and the bushings."""
+        index = driving.INDEX
+        truck = run.truck_model.truck
+        bushings = truck.vehicle.bushings
+        stored = {
+            "kinetic": rows[:, index["energy_kinetic"]],
+            "potential": rows[:, index["energy_potential"]],
+        }
+        tire = bushing = 0.0
+        for suffix, parameters, stiffness in (("f", truck.front, bushings.stiffness_front),
+                                              ("r", truck.rear, bushings.stiffness_rear)):
+            tire = tire + 0.5 * rows[:, index[f"spring_{suffix}"]] ** 2 / parameters.tire_stiffness
+            bushing = bushing + 0.5 * stiffness * rows[:, index[f"bushing_excess_{suffix}"]] ** 2
+        stored["tire_springs"] = np.asarray(tire)
+        stored["bushings"] = np.asarray(bushing)
+        return stored
+
+    def ledger(self) -> dict[str, Any]:
+        """Every term, the stored energies at start and end, and the balance residual."""
+        work = self.work
+        dissipated = sum(work[name] for name in self.LOSSES)
+        start, end = self.stored_start or {}, self.stored_end
+        stored_change = sum(end[name] - start[name] for name in end)
+        supplied = work["engine"] + work["actuator_f"] + work["actuator_r"]
+        residual = (stored_change - (supplied - dissipated)) / dissipated if dissipated > 0 else 0.0
+        ledger: dict[str, Any] = dict(work)
+        ledger.update({f"{name}_start": value for name, value in start.items()})
+        ledger.update({f"{name}_end": value for name, value in end.items()})
+        ledger.update(
+            road_f=0.0, road_r=0.0,  # the road is fixed: it does no work (the engine pays for everything)
+            mechanical_start=self.mechanical_start,
+            mechanical_end=self.mechanical_end,
+            tire_spring_start=start.get("tire_springs"),
+            tire_spring_end=end.get("tire_springs"),
+            supplied=supplied,
+            stored_change=stored_change,
+            dissipated=dissipated,
+            balance_residual=residual,
+        )
+        return ledger
+
+
+class DrivingSummaryRecorder:
+    """Speed, distance, engine and gears over a driving run."""
+
+    def __init__(self) -> None:
+        self.speeds: list[np.ndarray] = []
+        self.gears: list[np.ndarray] = []
+        self.torques: list[np.ndarray] = []
+        self.x_end = 0.0
+
+    def record(self, run: PreparedRun, chunk: Chunk) -> None:
+        first = 0 if chunk.start == 0 else 1
+        columns = chunk.columns
+        self.speeds.append(columns["speed"][first:])
+        self.gears.append(columns["gear"][first:])
+        self.torques.append(columns["engine_torque"][first:])
+        self.x_end = float(columns["x"][-1])
+
+    def summary(self, run: PreparedRun) -> dict[str, Any]:
+        speed, gear, torque = (np.concatenate(parts) for parts in (self.speeds, self.gears, self.torques))
+        ceiling = run.truck_model.truck.vehicle.engine.peak_torque
+        return {
+            "set_speed": run.spec.speed,
+            "engine_torque": run.spec.engine_torque,
+            "engine_off_at": run.spec.engine_off_at,
+            "speed_start": float(speed[0]),
+            "speed_end": float(speed[-1]),
+            "speed_mean": float(np.mean(speed)),
+            "speed_min": float(np.min(speed)),
+            "speed_max": float(np.max(speed)),
+            "distance": self.x_end,
+            "gear_end": int(gear[-1]),
+            "gears_used": sorted({int(g) for g in np.unique(gear)}),
+            "engine_torque_mean": float(np.mean(torque)),
+            "full_torque_time": float(np.count_nonzero(torque >= ceiling - 1e-6) * run.spec.dt),
+        }

@@ -127,15 +127,19 @@ class DrivelineParameters:
     """Gearbox and final drive (eq 4-6: T_w = r_G·r_FD·T_e), driving the rear wheels.
 
     The thesis gives no ratios. The defaults are a six-speed automatic of the kind the International 4700
-    carries (3.49 … 0.65) with a 4.33 final drive: 1301 rpm in sixth at 20 m/s. It shifts up above
-    ``upshift_speed`` and down below ``downshift_speed`` (engine rpm), one gear at a time, instantly; the
-    driveline's inertia and losses are not modelled (the engine's work is the work done on the wheels).
+    carries (3.49 … 0.65) with a 4.33 final drive: 1301 rpm in sixth at 20 m/s. It shifts one gear at a
+    time, instantly, at most once every ``shift_interval`` s: up above ``upshift_speed`` or, under light load,
+    when the next gear keeps the engine above ``light_load_share`` headroom (``mjsusp.driving.shifted_gear``);
+    down below ``downshift_speed`` or when the engine cannot give the torque asked (kick-down). The
+    driveline's inertia and losses are not modelled: the engine's work is the work done on the wheels.
     """
 
     gear_ratios: tuple[float, ...] = (3.49, 1.86, 1.41, 1.0, 0.75, 0.65)
     final_drive: float = 4.33
     upshift_speed: float = 2200.0  # rpm
     downshift_speed: float = 1100.0  # rpm
+    light_load_share: float = 0.7  # upshift early when the torque asked is below this share of the next gear's
+    shift_interval: float = 1.0  # s
 
     def __post_init__(self) -> None:
         if not self.gear_ratios:

@@ -1,0 +1,405 @@
+"""The complex non-linear half car of chapter 4 (``mode="nonlinear"``): the truck drives itself over the road.
+
+MuJoCo integrates the plane motion (x, z and pitch of the chassis, not taken as small), the suspensions and the
+wheels' spin; every physics step this module computes the forces that chapter 4 adds and applies them:
+
+* **Tires** (§4.2.3, §4.2.6, §4.2.8): in the road's local frame under each hub (the heightfield's own
+  segment there: slope s, tangent t = (1, s)/√(1+s²), normal n = (−s, 1)/√(1+s²)). The normal force is the tire
+  spring-damper on the hub's distance d from the road along n, N = max(0, F_static + kt·(r − d) − bt·ḋ): it
+  pushes, it never pulls, and it is 0 while the wheel is off the road. §4.2.3's code instead drops the force in
+  *compression* (``if state <= 0 then p.e = 0 // no restoring force in compression``), which would let the
+  wheel sink through the road; this module follows the physical reading (erratum ``tire-liftoff-sense``). The
+  longitudinal force is eqs 4-8/4-9 with Appendix N's regularisation: κ = (r·ω − v_t)/max(|v_t|, v_min),
+  clipped to ±1, F = μ·N·κ/κ_max, saturated at ±μ·N. It acts at the contact patch: a force along t at the hub
+  and the moment −r·F on the wheel.
+* **Rolling resistance** (eq 4-7): F_roll = C1 + C2·N + C3·N/P + C4·N²/P (while the tire is on the road), a
+  moment −r·F_roll on the wheel against its spin (the tire's hysteresis; ±1 regularised below v_min).
+* **Driveline** (§4.2.4, eq 4-6, Figure 4.6): a PD cruise controller on the chassis speed along its own x
+  axis commands the engine torque, clipped to [0, full-load torque at the engine speed]; the gearbox shifts
+  on engine speed; the wheel torque r_G·r_FD·T_e turns the rear wheels (``drive_torque`` motor), its reaction
+  on the axle.
+* **Drag** (eq 4-5): ½·C_D·A·ρ·v² against the chassis's x axis, at the CG.
+* **Bushings** (Figure 7.9): past the travel limit the suspension spring stiffens by the bushing stiffness.
+* **Active suspension**: the LQR law of :mod:`mjsusp.controller` on the half-car state, the tire deflections
+  taken under the wheels where they are; the design's force and power limits.
+
+Stiff slip at low speed
+-----------------------
+Below v_min the slip force is a damper on the slip velocity, μ·N/(κ_max·v_min) N s/m: on the wheel's
+inertia (58–110 kg at the rim) that is faster than an explicit 1 ms step can follow. The wheel-spin joints'
+``dof_damping`` is therefore set every step to r²·∂F/∂(slip velocity), which MuJoCo's ``implicitfast``
+integrator treats implicitly, and the same damping force at the step's start is given back through
+``qfrc_applied``: the force is the slip law's at the step's start, its change over the step taken implicitly.
+
+Energy ledger
+-------------
+Every force is held over its step; its work is force × (velocity at the step's start + at its end)/2 × dt,
+on the velocity it acts on (MuJoCo's semi-implicit step then balances kinetic energy to second order). The
+ledger lists engine work, actuator work, the losses of drag, rolling, slip (with the implicit part of the slip
+force), suspension and tire dampers, and the change of MuJoCo's kinetic + gravity + suspension-spring energy,
+of the tire springs' ½·F_s²/kt and of the bushings' ½·k_b·excess²; its residual is reported as a fraction of
+the energy dissipated.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from mjsusp.controller import FeedbackLaw
+from mjsusp.mjcf import TruckModel, hub_rest_height
+from mjsusp.vehicle import EngineParameters, Vehicle
+
+RPM = 30.0 / math.pi  # rpm per rad/s
+
+#: Per-step record of a driving run, one row a physics step (state at the step's start, forces over the step).
+ROW = (
+    "x", "z_cg", "theta", "xdot", "zdot_cg", "thetadot", "xddot", "zddot_cg", "thetaddot",
+    "speed", "engine_torque", "engine_speed", "gear", "drive_torque", "drag_force", "energy_potential",
+    "energy_kinetic",
+)
+AXLE_ROW = (
+    "hub_x", "hub_z", "hub_vx", "hub_vz", "z_road", "cos", "sin", "distance", "normal", "spring", "traction",
+    "slip", "rolling_torque", "spin", "spin_damping", "defl", "defl_vel", "damper_force", "act_force",
+    "bushing_force", "bushing_excess",
+)
+COLUMNS = ROW + tuple(f"{name}_{suffix}" for suffix in "fr" for name in AXLE_ROW)
+INDEX = {name: i for i, name in enumerate(COLUMNS)}
+#: The driving quantities a trace carries after DESIGN's fixed columns.
+TRACE_EXTRA = (
+    "speed", "engine_torque", "engine_speed", "gear", "drive_torque", "drag_force", "traction_f", "traction_r",
+    "slip_f", "slip_r", "bushing_force_f", "bushing_force_r",
+)
+
+
+def full_load_torque(engine: EngineParameters, speed_rpm: float) -> float:
+    """The map's torque at ``speed_rpm`` (linear between points; the first below the map, 0 above it), N m."""
+    speeds, torques = engine.speeds, engine.torques
+    if speed_rpm <= speeds[0]:
+        return torques[0]
+    if speed_rpm >= speeds[-1]:
+        return 0.0 if speed_rpm > speeds[-1] else torques[-1]
+    i = bisect.bisect_right(speeds, speed_rpm) - 1
+    share = (speed_rpm - speeds[i]) / (speeds[i + 1] - speeds[i])
+    return torques[i] + share * (torques[i + 1] - torques[i])
+
+
+def engine_speed(vehicle: Vehicle, gear: int, wheel_speed: float) -> float:
+    """Engine speed in ``gear`` (0-based) at ``wheel_speed`` rad/s of the driven wheels, rpm."""
+    line = vehicle.driveline
+    return wheel_speed * line.gear_ratios[gear] * line.final_drive * RPM
+
+
+def starting_gear(vehicle: Vehicle, wheel_speed: float) -> int:
+    """The highest gear (0-based) whose engine speed at ``wheel_speed`` rad/s is at least the downshift speed."""
+    for gear in range(len(vehicle.driveline.gear_ratios) - 1, -1, -1):
+        if engine_speed(vehicle, gear, wheel_speed) >= vehicle.driveline.downshift_speed:
+            return gear
+    return 0
+
+
+def shifted_gear(vehicle: Vehicle, gear: int, wheel_speed: float, demand: float) -> int:
+    """The gear after one shift decision, ``demand`` the engine torque the driver asks (N m, unclipped).
+
+    Up: above the upshift speed, or when the next gear keeps the engine above the downshift speed and can
+    give the wheel torque asked with ``light_load_share`` of its full-load torque. Down: below the downshift
+    speed, or (kick-down) when the torque asked exceeds the full-load torque and the lower gear stays below
+    the upshift speed.
+    """
+    line = vehicle.driveline
+    rpm = engine_speed(vehicle, gear, wheel_speed)
+    top = len(line.gear_ratios) - 1
+    if rpm > line.upshift_speed and gear < top:
+        return gear + 1
+    if rpm < line.downshift_speed and gear > 0:
+        return gear - 1
+    if gear < top:
+        rpm_up = engine_speed(vehicle, gear + 1, wheel_speed)
+        demand_up = demand * line.gear_ratios[gear] / line.gear_ratios[gear + 1]
+        if rpm_up >= line.downshift_speed and demand_up <= line.light_load_share * full_load_torque(vehicle.engine, rpm_up):
+            return gear + 1
+    if gear > 0 and demand > full_load_torque(vehicle.engine, rpm):
+        if engine_speed(vehicle, gear - 1, wheel_speed) < line.upshift_speed:
+            return gear - 1
+    return gear
+
+
+def slip_force(
+    normal: float, slip_velocity: float, ground_speed: float, mu: float, saturation: float, speed_min: float
+) -> tuple[float, float, float]:
+    """Eqs 4-8/4-9 as Appendix N codes them: (force N, slip ratio κ, ∂force/∂slip velocity N s/m).
+
+    κ = slip_velocity / max(|ground_speed|, speed_min), clipped to ±1; the force is μ·N·κ/κ_max up to the
+    saturation |κ| = κ_max and ±μ·N beyond it. ``normal`` is the tire's normal force (≥ 0).
+    """
+    reference = max(abs(ground_speed), speed_min)
+    kappa = slip_velocity / reference
+    if kappa > 1.0:
+        kappa = 1.0
+    elif kappa < -1.0:
+        kappa = -1.0
+    if abs(kappa) < saturation:
+        stiffness = mu * normal / saturation
+        return stiffness * kappa, kappa, stiffness / reference
+    return math.copysign(mu * normal, kappa), kappa, 0.0
+
+
+def rolling_resistance(normal: float, vehicle: Vehicle) -> float:
+    """Eq 4-7's magnitude C1 + C2·N + C3·N/P + C4·N²/P for a tire on the road (N > 0), else 0, N."""
+    if normal <= 0.0:
+        return 0.0
+    tire = vehicle.tire
+    return tire.rolling_c1 + tire.rolling_c2 * normal + (tire.rolling_c3 + tire.rolling_c4 * normal) * normal / tire.pressure
+
+
+def bushing_excess(deflection: float, travel: float) -> float:
+    """How far ``deflection`` is past ±``travel`` (signed; 0 within), m."""
+    if deflection > travel:
+        return deflection - travel
+    if deflection < -travel:
+        return deflection + travel
+    return 0.0
+
+
+def drag_force(vehicle: Vehicle, speed: float) -> float:
+    """Eq 4-5, signed against ``speed`` (m/s), N."""
+    aero = vehicle.aero
+    return 0.5 * aero.drag_coefficient * aero.frontal_area * aero.air_density * speed * abs(speed)
+
+
+@dataclass(frozen=True)
+class DriveCommand:
+    """What drives the truck.
+
+    Attributes
+    ----------
+    set_speed : float
+        The cruise controller's set speed, m/s.
+    engine_torque : float or None
+        A fixed engine torque (throttle held) instead of the cruise controller, N m (clipped to the map).
+    engine_off_at : float or None
+        Time from which the engine gives no torque, s (None: never).
+    """
+
+    set_speed: float
+    engine_torque: float | None = None
+    engine_off_at: float | None = None
+
+
+class DrivingTruck:
+    """The complex model's forces on one compiled truck: call :meth:`start`, then :meth:`apply` every step."""
+
+    def __init__(self, truck_model: TruckModel, law: FeedbackLaw, command: DriveCommand, dt: float) -> None:
+        self.tm, self.law, self.command, self.dt = truck_model, law, command, dt
+        model = truck_model.model
+        truck = truck_model.truck
+        self.vehicle = vehicle = truck.vehicle
+        self.rest = hub_rest_height(truck)
+        self.road_x0 = float(truck_model.road_x[0])
+        self.road_inverse_dx = (truck_model.road_x.size - 1) / float(truck_model.road_x[-1] - truck_model.road_x[0])
+        self.road_z = truck_model.road_z.astype(float).tolist()
+        self.last_segment = len(self.road_z) - 2
+        sensors = truck_model.sensors
+        axles = []
+        for i, name in enumerate(("front", "rear")):
+            parameters = truck.front if i == 0 else truck.rear
+            axles.append(dict(
+                pos=sensors[f"wheel_{name}_pos"].start,
+                vel=sensors[f"wheel_{name}_linvel"].start,
+                spin=(truck_model.spin_front if i == 0 else truck_model.spin_rear).qvel,
+                susp=(truck_model.suspension_front if i == 0 else truck_model.suspension_rear),
+                body=truck_model.wheel_bodies[i],
+                kt=parameters.tire_stiffness,
+                bt=parameters.tire_damping,
+                preload=truck_model.tire_preload[i],
+                radius=parameters.wheel_radius,
+                travel=vehicle.bushings.travel_front if i == 0 else vehicle.bushings.travel_rear,
+                bushing=vehicle.bushings.stiffness_front if i == 0 else vehicle.bushings.stiffness_rear,
+                damper=truck_model.damper_front if i == 0 else truck_model.damper_rear,
+                actuator=truck_model.actuator_front if i == 0 else truck_model.actuator_rear,
+            ))
+        self.axles = axles
+        self.drive, self.heave, self.pitch = truck_model.drive, truck_model.heave, truck_model.pitch
+        self.limited = []
+        if law.power_limits is not None:
+            self.limited = list(zip(law.actuators.tolist(), law.velocity_columns.tolist(), law.power_limits.tolist()))
+        self.road_gain = law.gain[:, [2, 6]]  # −G·x's road terms: +G[:, 2]·(z_rf + rest) + G[:, 6]·(z_rr + rest)
+        self.suspension_actuators = law.actuators
+        self.gear = 0
+        self.demand = 0.0
+        self.last_shift = 0
+        self.shift_steps = int(round(vehicle.driveline.shift_interval / dt))
+        self.previous_speed = command.set_speed
+        self.previous_hub_velocity = [(0.0, 0.0), (0.0, 0.0)]
+        self.previous_sensors = np.zeros(model.nsensordata)
+        self._term = np.zeros(model.nu)
+
+    def road(self, x: float) -> tuple[float, float]:
+        """Height (m) and slope of the heightfield's segment at world x (the end heights hold beyond it)."""
+        position = (x - self.road_x0) * self.road_inverse_dx
+        i = int(position)
+        if position < 0.0:
+            return self.road_z[0], 0.0
+        if i > self.last_segment:
+            return self.road_z[-1], 0.0
+        z0, z1 = self.road_z[i], self.road_z[i + 1]
+        return z0 + (z1 - z0) * (position - i), (z1 - z0) * self.road_inverse_dx
+
+    def start(self, data: mujoco.MjData, speed: float) -> None:
+        """Put the truck at static equilibrium over the road's start at ``speed``, wheels rolling, in gear."""
+        tm = self.tm
+        x_front, x_rear = tm.wheel_x(0.0)
+        tm.set_initial_state(data, self.road(x_front)[0], self.road(x_rear)[0], speed)
+        for axle in self.axles:
+            data.qvel[axle["spin"]] = speed / axle["radius"]
+        self.gear = starting_gear(self.vehicle, speed / self.axles[1]["radius"])
+        self.previous_speed = speed
+        mujoco.mj_forward(tm.model, data)
+        self.previous_hub_velocity = [
+            (float(data.sensordata[a["vel"]]), float(data.sensordata[a["vel"] + 2])) for a in self.axles
+        ]
+        self.previous_sensors[:] = data.sensordata
+
+    def apply(self, model: mujoco.MjModel, data: mujoco.MjData, step: int) -> list[float]:
+        """Compute and apply every force of step ``step`` (after ``mj_step1``); return the step's record row.
+
+        The row's accelerations are filled in by the caller after ``mj_step2``.
+        """
+        vehicle, dt = self.vehicle, self.dt
+        tire = vehicle.tire
+        mu, saturation, speed_min = tire.friction_coefficient, tire.slip_saturation, tire.slip_speed_min
+        qpos, qvel = data.qpos, data.qvel
+        sens = data.sensordata
+        x, z_cg, theta = float(qpos[self.drive.qpos]), float(qpos[self.heave.qpos]), float(qpos[self.pitch.qpos])
+        xdot, zdot, thetadot = float(qvel[self.drive.qvel]), float(qvel[self.heave.qvel]), float(qvel[self.pitch.qvel])
+        cos_theta, sin_theta = math.cos(theta), math.sin(theta)
+        speed = xdot * cos_theta + zdot * sin_theta
+        qfrc = data.qfrc_applied
+        qfrc[:] = 0.0
+
+        # drag at the CG (the pitch hinge's anchor: no moment), against the body's x axis
+        drag = drag_force(vehicle, speed)
+        qfrc[self.drive.qvel] = -drag * cos_theta
+        qfrc[self.heave.qvel] = -drag * sin_theta
+
+        # the active suspension and the suspension dampers: the law on the sensors, the road under the hubs
+        axle_rows = []
+        road_heights = []
+        for axle in self.axles:
+            road_heights.append(self.road(float(sens[axle["pos"]])))
+        ctrl = data.ctrl
+        np.dot(self.law.K, sens, out=ctrl)
+        np.dot(self.law.K_previous, self.previous_sensors, out=self._term)
+        ctrl += self._term
+        rest = self.rest
+        gain = self.road_gain
+        zf, zr = road_heights[0][0] + rest, road_heights[1][0] + rest
+        actuators = self.suspension_actuators
+        ctrl[actuators[0]] += gain[0, 0] * zf + gain[0, 1] * zr
+        ctrl[actuators[1]] += gain[1, 0] * zf + gain[1, 1] * zr
+        for actuator, column, limit in self.limited:
+            force, velocity = ctrl[actuator], sens[column]
+            if abs(force * velocity) > limit:
+                ctrl[actuator] = math.copysign(limit / abs(velocity), force)
+        self.previous_sensors[:] = sens
+
+        # tires, rolling resistance, bushings
+        spin_dof_damping = model.dof_damping
+        qfrc_damper = data.qfrc_damper
+        xfrc = data.xfrc_applied
+        for i, axle in enumerate(self.axles):
+            hub_x, hub_z = float(sens[axle["pos"]]), float(sens[axle["pos"] + 2])
+            hub_vx, hub_vz = float(sens[axle["vel"]]), float(sens[axle["vel"] + 2])
+            last_vx, last_vz = self.previous_hub_velocity[i]
+            self.previous_hub_velocity[i] = (hub_vx, hub_vz)
+            z_road, slope = road_heights[i]
+            c = 1.0 / math.sqrt(1.0 + slope * slope)
+            s = slope * c
+            distance = (hub_z - z_road) * c
+            # the tire damper takes the hub's velocity at the step's middle (as mjsusp.controller explains)
+            centred_vx, centred_vz = 1.5 * hub_vx - 0.5 * last_vx, 1.5 * hub_vz - 0.5 * last_vz
+            distance_rate = (centred_vz - slope * centred_vx) * c
+            spring = axle["preload"] + axle["kt"] * (rest - distance)
+            normal = spring - axle["bt"] * distance_rate
+            if normal < 0.0:
+                normal = 0.0
+            if spring < 0.0:
+                spring = 0.0
+            radius = axle["radius"]
+            spin = float(qvel[axle["spin"]])
+            wheel_rate = spin - thetadot  # the wheel's angular velocity about world y
+            ground_speed = hub_vx * c + hub_vz * s
+            traction, kappa, slope_of_force = slip_force(
+                normal, radius * wheel_rate - ground_speed, ground_speed, mu, saturation, speed_min
+            )
+            rolling = rolling_resistance(normal, vehicle)
+            rolling_torque = -rolling * radius * max(-1.0, min(1.0, radius * wheel_rate / speed_min))
+            row = xfrc[axle["body"]]
+            row[0] = -normal * s + traction * c
+            row[1] = 0.0
+            row[2] = normal * c + traction * s
+            row[3] = 0.0
+            row[4] = -radius * traction + rolling_torque
+            row[5] = 0.0
+            # the slip force's dependence on the spin, implicit: damping r²·∂F/∂v_slip, its start value given back
+            qfrc[axle["spin"]] -= float(qfrc_damper[axle["spin"]])
+            spin_damping = radius * radius * slope_of_force
+            spin_dof_damping[axle["spin"]] = spin_damping
+            deflection = float(qpos[axle["susp"].qpos])
+            excess = bushing_excess(deflection, axle["travel"])
+            bushing = -axle["bushing"] * excess
+            qfrc[axle["susp"].qvel] += bushing
+            axle_rows.append((
+                hub_x, hub_z, hub_vx, hub_vz, z_road, c, s, distance, normal, spring, traction, kappa,
+                rolling_torque, spin, spin_damping, deflection, float(qvel[axle["susp"].qvel]),
+                float(ctrl[axle["damper"]]), 0.0, bushing, excess,
+            ))
+
+        # the driveline: cruise control (or a held throttle) through the gearbox to the rear wheels
+        command = self.command
+        rear_spin = float(qvel[self.axles[1]["spin"]])
+        if step - self.last_shift >= self.shift_steps:
+            gear = shifted_gear(vehicle, self.gear, rear_spin, self.demand)
+            if gear != self.gear:
+                self.gear, self.last_shift = gear, step
+        ratio = vehicle.driveline.gear_ratios[self.gear] * vehicle.driveline.final_drive
+        engine_rpm = rear_spin * ratio * RPM
+        ceiling = full_load_torque(vehicle.engine, engine_rpm)
+        if command.engine_off_at is not None and step * dt >= command.engine_off_at:
+            demand = 0.0
+        elif command.engine_torque is not None:
+            demand = command.engine_torque
+        else:
+            error = command.set_speed - speed
+            error_rate = -(speed - self.previous_speed) / dt
+            demand = max(vehicle.cruise.proportional_gain * error + vehicle.cruise.derivative_gain * error_rate, 0.0)
+        engine_torque = min(demand, ceiling)
+        self.demand = demand
+        self.previous_speed = speed
+        wheel_torque = engine_torque * ratio
+        ctrl[self.tm.drive_torque] = wheel_torque
+
+        energy = data.energy
+        row = [
+            x, z_cg, theta, xdot, zdot, thetadot, 0.0, 0.0, 0.0, speed, engine_torque, engine_rpm,
+            float(self.gear + 1), wheel_torque, drag, float(energy[0]), float(energy[1]),
+        ]
+        for values in axle_rows:
+            row.extend(values)
+        return row
+
+
+def fill_after_step(row: list[float], data: mujoco.MjData, truck: DrivingTruck) -> None:
+    """The step's accelerations and the actuator forces MuJoCo applied (after its force limits), in ``row``."""
+    qacc = data.qacc
+    row[6] = float(qacc[truck.drive.qvel])
+    row[7] = float(qacc[truck.heave.qvel])
+    row[8] = float(qacc[truck.pitch.qvel])
+    width = len(AXLE_ROW)
+    act = AXLE_ROW.index("act_force")
+    for i, axle in enumerate(truck.axles):
+        row[len(ROW) + i * width + act] = float(data.actuator_force[axle["actuator"]])
