@@ -12,6 +12,8 @@ from pathlib import Path
 from mjsusp.errors import SimulationDiverged
 from mjsusp.vehicle import EQ_2_1_COUPLING_BAND, load_vehicle
 
+MODES = ("linear", "limited", "nonlinear")  # mjsusp.rollout.MODES, named here so that --help needs no MuJoCo
+
 
 class UsageError(Exception):
     """A user mistake on the command line."""
@@ -101,6 +103,8 @@ def _run_spec(args: argparse.Namespace):
         seed=args.seed,
         dt=args.dt,
         log_rate=args.log_rate,
+        engine_torque=args.engine_torque,
+        engine_off_at=args.engine_off_at,
     )
 
 
@@ -118,6 +122,22 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         f"damper work {energy['damper_f'] + energy['damper_r']:.6g} J, actuator work "
         f"{energy['actuator_f'] + energy['actuator_r']:.6g} J, balance residual {energy['balance_residual']:.2e}"
     )
+    if "driving" in result.summary:
+        drive = result.summary["driving"]
+        print(
+            f"speed {drive['speed_start']:.4g} -> {drive['speed_end']:.4g} m/s (min {drive['speed_min']:.4g}) over "
+            f"{drive['distance']:.5g} m; engine work {energy['engine']:.6g} J, drag {energy['drag']:.6g} J, rolling "
+            f"{energy['rolling_f'] + energy['rolling_r']:.6g} J, slip {energy['slip_f'] + energy['slip_r']:.6g} J"
+        )
+        stability = drive["pitch_stability"]
+        if not stability["stable"]:
+            print(
+                f"mjsusp: warning: {result.summary['controller']} cannot hold the truck up in pitch with its CG "
+                f"{spec.vehicle.body.cg_above_hubs:g} m above the hubs (closed-loop pitch stiffness "
+                f"{stability['pitch_stiffness']:.4g} N m/rad < overturning {stability['overturning_stiffness']:.4g}); "
+                "the bushings and force limits catch it",
+                file=sys.stderr,
+            )
     print(f"wrote {Path(args.out) / 'trace.csv'} and {Path(args.out) / 'summary.json'}")
     return 0
 
@@ -145,12 +165,12 @@ def _cmd_mjcf(args: argparse.Namespace) -> int:
         raise ValueError(f"--out {args.out} is a folder, not a file")
     _check_writable_dir(str(out.parent))
     design = spec.design()
-    nonlinear = spec.mode == "nonlinear"
+    limited = spec.mode != "linear"  # nonlinear: the limited model (the complex model's forces need mjsusp)
     model_spec = build_spec(
         truck,
         spec.make_road(),
-        force_limit=design.force_limit if nonlinear else None,
-        tire_liftoff=nonlinear,
+        force_limit=design.force_limit if limited else None,
+        tire_liftoff=limited,
         timestep=spec.dt,
     )
     write_atomically(out, to_xml(model_spec))
@@ -286,8 +306,14 @@ def _add_run_arguments(parser: argparse.ArgumentParser, controller_required: boo
     parser.add_argument("--road", required=True, help="rough, custom, iso-A ... iso-H, or a CSV file (x,z)")
     parser.add_argument("--speed", type=_positive, default=20.0, help="m/s (default 20)")
     parser.add_argument("--duration", type=_positive, default=180.0 if controller_required else 120.0, help="s")
-    parser.add_argument("--mode", choices=("linear", "nonlinear"), default="nonlinear" if controller_required else "linear",
-                        help="linear: the LQR's design plant; nonlinear: tire lift-off and the design's limits")
+    parser.add_argument("--mode", choices=MODES, default="nonlinear" if controller_required else "linear",
+                        help="linear: the LQR's design plant at constant speed; limited: that with tire lift-off "
+                        "and the design's limits; nonlinear: the complex model (the truck drives itself: engine, "
+                        "cruise control, tire slip, drag, rolling resistance, bushings, limits)")
+    parser.add_argument("--engine-torque", type=_positive, metavar="N_M",
+                        help="nonlinear mode: hold this engine torque instead of cruise control, N m")
+    parser.add_argument("--engine-off-at", type=_positive, metavar="S",
+                        help="nonlinear mode: the engine gives no torque from this time on, s")
     _add_vehicle(parser)
     parser.add_argument("--seed", type=_seed, default=None, help="seed of a generated road (default 0)")
     parser.add_argument("--dt", type=_positive, default=0.001, help="physics timestep, s (default 0.001)")
@@ -342,7 +368,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--speed", default="20", help="comma-separated speeds, m/s (default 20)")
     sweep.add_argument("--seeds", default="", help="comma-separated road seeds (default 0)")
     sweep.add_argument("--duration", type=_positive, default=180.0, help="s (default 180)")
-    sweep.add_argument("--mode", choices=("linear", "nonlinear"), default="nonlinear")
+    sweep.add_argument("--mode", choices=MODES, default="nonlinear")
     sweep.add_argument("--dt", type=_positive, default=0.001)
     sweep.add_argument("--log-rate", type=_positive, default=100.0)
     _add_vehicle(sweep)

@@ -51,8 +51,9 @@ import mujoco
 import numpy as np
 
 from mjsusp.controller import FeedbackLaw
+from mjsusp.linear import half_car_matrices
 from mjsusp.mjcf import TruckModel, hub_rest_height
-from mjsusp.vehicle import EngineParameters, Vehicle
+from mjsusp.vehicle import GRAVITY, EngineParameters, LoadedTruck, Vehicle
 
 RPM = 30.0 / math.pi  # rpm per rad/s
 
@@ -74,6 +75,37 @@ TRACE_EXTRA = (
     "speed", "engine_torque", "engine_speed", "gear", "drive_torque", "drag_force", "traction_f", "traction_r",
     "slip_f", "slip_r", "bushing_force_f", "bushing_force_r",
 )
+
+
+def pitch_stability(truck: LoadedTruck, gain: np.ndarray) -> dict[str, float | bool]:
+    """Whether u = −G·x holds the truck up in pitch once its CG stands ``cg_above_hubs`` above the hubs.
+
+    The linear half car has no heights. With the CG h above the hubs, the weight adds an overturning pitch
+    stiffness −h·Ms·g (θ ≈ (x1 + x3 − x5 − x7)/l). Passive springs dwarf it (3.9 MN m/rad against 0.04–0.15),
+    but an LQR that cancels the springs may not: ride-quality gains leave about 0.1 MN m/rad.
+
+    Returns
+    -------
+    dict
+        ``pitch_stiffness`` (closed loop, static, without gravity, N m/rad), ``overturning_stiffness``
+        (h·Ms·g, N m/rad), ``max_real_part`` (of the closed loop with gravity, 1/s) and ``stable``.
+    """
+    a_matrix, b_matrix, _ = half_car_matrices(truck)
+    closed = a_matrix - b_matrix @ gain
+    moment = np.zeros(8)
+    moment[1] = 1.0 / truck.pitch_inertia
+    response = -np.linalg.solve(closed, moment)
+    lean = np.array([1.0, 0.0, 1.0, 0.0, -1.0, 0.0, -1.0, 0.0]) / truck.wheelbase  # θ from the deflections
+    overturning = truck.vehicle.body.cg_above_hubs * truck.sprung_mass * GRAVITY
+    with_gravity = closed.copy()
+    with_gravity[1] += overturning / truck.pitch_inertia * lean
+    max_real = float(np.max(np.linalg.eigvals(with_gravity).real))
+    return {
+        "pitch_stiffness": float(1.0 / (lean @ response)),
+        "overturning_stiffness": overturning,
+        "max_real_part": max_real,
+        "stable": max_real < 0.0,
+    }
 
 
 def full_load_torque(engine: EngineParameters, speed_rpm: float) -> float:

@@ -55,7 +55,7 @@ except (ImportError, AttributeError, OSError) as _error:  # e.g. MUJOCO_GL=osmes
     raise backend_error(BACKEND, _error) from None
 
 from mjsusp.mjcf import AXLES, TruckModel, axle_parameters, joint_address  # noqa: E402
-from mjsusp.rollout import TRACE_COLUMNS, Chunk, PreparedRun, RunSpec, TraceRecorder, prepare, run_steps  # noqa: E402
+from mjsusp.rollout import TRACE_COLUMNS, Chunk, PreparedRun, RunSpec, TraceRecorder, prepare, run_recorded  # noqa: E402
 
 __all__ = [
     "BACKEND",
@@ -191,7 +191,7 @@ def shoot(run: PreparedRun, times: np.ndarray, progress: bool | None = None) -> 
     if steps.size == 0 or steps[0] < 0 or steps[-1] > run.spec.nstep or np.any(np.diff(steps) < 0):
         raise ValueError(f"frame times must be sorted and within the run's 0 … {run.spec.duration:g} s")
     poses, trace = PoseRecorder(steps), TraceRecorder()
-    run_steps(run, (poses, trace), progress)
+    run_recorded(run, (poses, trace), progress)
     return Footage(run, np.asarray(times, dtype=float), poses.poses(), trace.trace())
 
 

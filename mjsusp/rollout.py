@@ -61,7 +61,7 @@ from mjsusp import driving
 from mjsusp.controller import FeedbackLaw, check_timestep, feedback_law, limit_power
 from mjsusp.designs import ControllerDesign, load_design
 from mjsusp.errors import SimulationDiverged
-from mjsusp.mjcf import TABLE_1_2_HUB_DROP, TruckModel, hub_rest_height
+from mjsusp.mjcf import TruckModel, hub_rest_height
 from mjsusp.road import Road, make_road
 from mjsusp.vehicle import Vehicle
 
@@ -262,7 +262,7 @@ def _prepare_driving(spec: RunSpec, design: ControllerDesign, truck, road: Road)
     """
     truck_model = TruckModel.build(
         truck, road, force_limit=design.force_limit, timestep=spec.dt, damping="control",
-        hub_drop=TABLE_1_2_HUB_DROP, tire_forces="applied",
+        hub_drop=truck.vehicle.body.cg_above_hubs, tire_forces="applied",
     )
     proxy = _truck_model(truck, road, None, False, spec.dt)
     no_road = (np.zeros(1), np.zeros(1))
@@ -844,6 +844,15 @@ def _run_batch(
 DRIVING_TRACE_COLUMNS = TRACE_COLUMNS + driving.TRACE_EXTRA
 
 
+def run_recorded(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None = None) -> None:
+    """Step any prepared run to its end (constant-speed or driving), feeding every chunk to ``recorders``."""
+    if run.driving:
+        with mujoco_warnings_collected():
+            _run_driving(run, recorders, progress)
+    else:
+        run_steps(run, recorders, progress)
+
+
 def simulate_driving(run: PreparedRun, progress: bool | None = None) -> RunResult:
     """Run a prepared ``nonlinear`` run (the complex model) and return its trace and summary."""
     trace, statistics, energy = TraceRecorder(DRIVING_TRACE_COLUMNS), StatisticsRecorder(), DrivingEnergyRecorder()
@@ -852,7 +861,7 @@ def simulate_driving(run: PreparedRun, progress: bool | None = None) -> RunResul
         _run_driving(run, (trace, statistics, energy, drive), progress)
     summary = run_summary(run, statistics, energy.ledger())
     summary["driving"] = drive.summary(run)
-    summary["hub_drop"] = TABLE_1_2_HUB_DROP
+    summary["driving"]["pitch_stability"] = driving.pitch_stability(run.truck_model.truck, run.law.gain)
     return RunResult(run.spec, trace.trace(), summary, DRIVING_TRACE_COLUMNS)
 
 

@@ -25,6 +25,9 @@ THESIS_COUPLING_BAND = 0.01
 EQ_2_1_COUPLING_BAND = 0.20
 
 
+NON_NEGATIVE = {"non_negative": True}  # field metadata: 0 is a valid value
+
+
 @dataclass(frozen=True)
 class BodyParameters:
     """The sprung body without cargo."""
@@ -33,6 +36,9 @@ class BodyParameters:
     pitch_inertia: float = 20010.63  # kg m^2, about the empty truck's CG
     cg_to_front: float = 2.31  # m, a0
     cg_to_rear: float = 1.42  # m, b0
+    # m, Table 1.2's AC = BD: the CG's height above the hubs, used by the complex model (mode="nonlinear") only;
+    # 0 puts the pitch axis at the hubs' height, as the linear models have it
+    cg_above_hubs: float = field(default=0.6, metadata=NON_NEGATIVE)
 
 
 @dataclass(frozen=True)
@@ -64,9 +70,6 @@ class CargoParameters:
 
 # The complex model of chapter 4 (``mode="nonlinear"``). Where the thesis gives no number the default is chosen
 # and says so; each is a key of the vehicle file.
-
-NON_NEGATIVE = {"non_negative": True}  # field metadata: 0 is a valid value
-
 
 @dataclass(frozen=True)
 class TireParameters:
