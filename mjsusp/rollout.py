@@ -176,10 +176,11 @@ class RunSpec:
     def make_road(self) -> Road:
         if isinstance(self.road, Road):
             return self.road
-        travel = self.speed * self.duration * (DRIVING_ROAD_SLACK if self.mode == "nonlinear" else 1.0)
-        length = travel + self.vehicle.wheelbase + ROAD_MARGIN
+        length = self.speed * self.duration + self.vehicle.wheelbase + ROAD_MARGIN
         if self.road.lower().endswith(".csv"):
             return make_road(self.road, length, self.seed)  # a file may change between runs: read it each time
+        if self.mode == "nonlinear":  # a driving truck may run faster than its set speed
+            length += (DRIVING_ROAD_SLACK - 1.0) * self.speed * self.duration
         return _generated_road(self.road, length, self.seed)
 
 
@@ -232,7 +233,7 @@ def prepare(spec: RunSpec) -> PreparedRun:
     truck = spec.vehicle.loaded(spec.cargo)
     road = spec.make_road()
     needed = spec.speed * spec.duration + truck.wheelbase
-    if road.length + 1e-9 < needed:
+    if road.length + 1e-9 < needed and spec.mode != "nonlinear":  # a driving run stops at the road's end
         raise ValueError(f"road {road.name} is {road.length:g} m long, the run needs {needed:g} m")
     if spec.mode == "nonlinear":
         return _prepare_driving(spec, design, truck, road)

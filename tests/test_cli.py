@@ -81,6 +81,25 @@ def test_bad_vehicle_file_exits_2(cli, tmp_path, text, named):
     assert result.returncode == 2 and named in result.stderr and len(result.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.parametrize(
+    "text, named",
+    [("[tire]\nfriction_coefficient = -0.7\n", "tire.friction_coefficient"),
+     ("[engine]\nspeeds = [800, 2000]\ntorques = [1000, 'x']\n", "engine.torques"),
+     ("[driveline]\ngear_ratios = [0.65, 3.49]\n", "driveline.gear_ratios"),
+     ("[cruise]\nproportional_gain = 0\n", "cruise.proportional_gain"),
+     ("[aero]\nfrontal_area = nan\n", "aero.frontal_area"),
+     ("[bushings]\nstiffness_rear = -1e7\n", "bushings.stiffness_rear"),
+     ("[body]\ncg_above_hubs = -0.6\n", "body.cg_above_hubs")],
+)
+def test_invalid_complex_model_constants_exit_2(cli, tmp_path, text, named):
+    path = tmp_path / "truck.toml"
+    path.write_text(text)
+    result = cli("simulate", "--controller", "passive", "--cargo", "0", "--road", "flat", "--duration", "1",
+                 "--vehicle", str(path), "--out", str(tmp_path / "run"))
+    assert result.returncode == 2 and named in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "run" / "summary.json").exists()
+
+
 def test_vehicle_file_changes_cli_gains(cli, tmp_path):
     path = tmp_path / "truck.toml"
     path.write_text("[rear]\nsuspension_stiffness = 2000000\n")

@@ -4,6 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from mjsusp.driving import TRACE_EXTRA
 from mjsusp.rollout import TRACE_COLUMNS
 
 
@@ -18,11 +19,47 @@ def test_simulate_writes_trace_and_summary(cli, tmp_path):
                  "--speed", "20", "--duration", "4", "--seed", "2", "--log-rate", "50", "--out", str(out))
     assert result.returncode == 0, result.stderr
     lines = (out / "trace.csv").read_text().splitlines()
-    assert lines[0].split(",") == list(TRACE_COLUMNS)
+    assert lines[0].split(",") == list(TRACE_COLUMNS) + list(TRACE_EXTRA)  # DESIGN's columns, then the driving ones
     assert len(lines) == 1 + 201
     summary = json.loads((out / "summary.json").read_text())
     assert summary["controller"] == "ride_quality_half" and summary["seed"] == 2 and summary["road"] == "iso-B"
-    assert abs(summary["energy"]["balance_residual"]) < 0.01
+    assert summary["mode"] == "nonlinear" and abs(summary["energy"]["balance_residual"]) < 0.01
+    assert summary["energy"]["engine"] > 0 and summary["driving"]["pitch_stability"]["stable"]
+    assert "engine work" in result.stdout
+
+
+def test_simulate_engine_off_and_limited_mode(cli, tmp_path):
+    result = cli("simulate", "--controller", "passive", "--cargo", "0", "--road", "flat", "--duration", "5",
+                 "--engine-off-at", "1", "--out", str(tmp_path / "off"))
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp_path / "off" / "summary.json").read_text())
+    assert summary["driving"]["speed_end"] < summary["driving"]["speed_start"] - 0.1
+    result = cli("simulate", "--controller", "passive", "--cargo", "0", "--road", "flat", "--duration", "2",
+                 "--mode", "limited", "--out", str(tmp_path / "limited"))
+    assert result.returncode == 0, result.stderr
+    header = (tmp_path / "limited" / "trace.csv").read_text().splitlines()[0]
+    assert header.split(",") == list(TRACE_COLUMNS)
+
+
+def test_ride_quality_quarter_warns_that_it_cannot_hold_the_pitch(cli, tmp_path):
+    result = cli("simulate", "--controller", "ride_quality_quarter", "--cargo", "0", "--road", "flat",
+                 "--duration", "3", "--out", str(tmp_path / "run"))
+    assert result.returncode == 0, result.stderr
+    assert "cannot hold the truck up in pitch" in result.stderr
+
+
+@pytest.mark.parametrize(
+    "args, named",
+    [
+        (["--mode", "linear", "--engine-torque", "300"], "engine-torque needs mode nonlinear"),
+        (["--engine-off-at", "-1"], "engine-off-at"),
+        (["--mode", "fast"], "--mode"),
+    ],
+)
+def test_bad_driving_arguments_exit_2(cli, tmp_path, args, named):
+    result = cli("simulate", "--controller", "passive", "--cargo", "0", "--road", "flat", "--duration", "2",
+                 *args, "--out", str(tmp_path / "run"))
+    assert result.returncode == 2 and named in result.stderr and "Traceback" not in result.stderr
 
 
 def test_simulate_csv_road_and_vehicle_file(cli, tmp_path):

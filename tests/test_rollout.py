@@ -127,15 +127,21 @@ def test_rear_wheel_meets_the_road_a_wheelbase_later():
     assert 19.0 < hit_front < 20.5  # the custom road's first bump after ~20 s at 20 m/s
 
 
-def test_liftoff_only_in_nonlinear_mode():
+def test_liftoff_only_in_limited_and_nonlinear_modes():
     x = np.arange(0.0, 400.0, 0.05)
     bump = 0.15 * (1 - np.cos(np.pi * (x - 100.0))) * ((x > 100.0) & (x < 102.0))  # 0.3 m high, 2 m long
     bumpy = Road("bump", bump)
     linear = simulate(RunSpec(controller="passive", cargo=0.0, road=bumpy, duration=15.0, mode="linear"))
-    nonlinear = simulate(RunSpec(controller="passive", cargo=0.0, road=bumpy, duration=15.0, mode="nonlinear"))
-    assert linear.summary["tire_force_min"]["front"] < 0 < nonlinear.summary["liftoff_time"]["front"]
-    assert nonlinear.summary["tire_force_min"]["front"] == 0.0
-    assert abs(nonlinear.summary["energy"]["balance_residual"]) < 0.005
+    assert linear.summary["tire_force_min"]["front"] < 0
+    for mode in ("limited", "nonlinear"):
+        result = simulate(RunSpec(controller="passive", cargo=0.0, road=bumpy, duration=15.0, mode=mode))
+        assert result.summary["liftoff_time"]["front"] > 0
+        assert result.summary["tire_force_min"]["front"] == 0.0
+    # the constant-speed ledger closes to 0.5 % even over this bump; the complex one, whose tire acts along
+    # the normal of a road that tilts by up to 25° within 5 cm cells, to 1 %
+    assert abs(result.summary["energy"]["balance_residual"]) < 0.01
+    limited = simulate(RunSpec(controller="passive", cargo=0.0, road=bumpy, duration=15.0, mode="limited"))
+    assert abs(limited.summary["energy"]["balance_residual"]) < 0.005
 
 
 def test_force_and_power_limits_hold_in_nonlinear_mode():
