@@ -5,12 +5,20 @@
   indices EI_F, EI_R and the performance index, in the form of Tables 5.4/6.3, and the verdict on "the gain set
   designed at maximum cargo is the most energy-efficient for every model".
 * :func:`ride_indices_study` — Table 6.5: ZI and TI for passive, quarter-car and half-car ride-quality control at
-  the five cargo masses on the custom road (``nonlinear`` mode: lift-off and the design's limits).
+  the five cargo masses on the custom road (``limited`` mode: constant speed, lift-off and the design's limits).
 * :func:`energy_study` — chapter 7, Tables 7.2/7.3: damper energy in each event of the custom road, passive,
   active without limits and active with ±70 kN and 40/75 hp, quarter-car and half-car; energy saved, actuator
   energy, net cost, and the verdicts on "active suspension is energy-efficient" and "half-car control saves
-  more than quarter-car". (The bushings of Figure 7.9 belong to the complex model, not yet built.)
+  more than quarter-car" (``limited`` mode).
 * :func:`event_figures` — passive against active time series for each event of the custom road.
+* :func:`speed_drop_study` — §1.7/§2.9 in the complex model (``nonlinear`` mode): with the throttle held at
+  what keeps 20 m/s on a flat road, how much speed the truck loses on the rough road, passive against active;
+  with cruise control, how much more engine energy the rough road costs.
+
+Table 6.5 and chapter 7 run at constant speed (``limited``): their event windows are times, and in the complex
+model the thesis's ride-quality gains cannot hold the truck up in pitch once its CG stands 0.6 m above the
+hubs (:func:`mjsusp.driving.pitch_stability`), so that there the bushings and force limits, not the controller,
+set the outcome.
 
 Each returns its tables (lists of dict rows) and writes CSV and PNG files into its folder.
 """
@@ -28,7 +36,7 @@ import numpy as np
 from mjsusp import metrics
 from mjsusp.designs import ControllerDesign, load_design
 from mjsusp.road import custom_events
-from mjsusp.rollout import RunResult, RunSpec, simulate_many, write_atomically
+from mjsusp.rollout import RunResult, RunSpec, simulate, simulate_many, write_atomically
 from mjsusp.sweep import run_sweep, write_results
 from mjsusp.thesis_tables import CARGOS
 from mjsusp.vehicle import Vehicle
@@ -141,7 +149,7 @@ def ride_indices_study(out: Path, duration: float = 120.0, cargos: Sequence[floa
                        progress: bool | None = None) -> list[dict[str, Any]]:
     """ZI and TI (eqs 6-48/49) on the custom road, passive and ride-quality control, beside Table 6.5."""
     controllers = ("passive", "ride_quality_quarter", "ride_quality_half")
-    specs = [RunSpec(controller=c, cargo=float(m), road="custom", speed=SPEED, duration=duration, mode="nonlinear")
+    specs = [RunSpec(controller=c, cargo=float(m), road="custom", speed=SPEED, duration=duration, mode="limited")
              for c in controllers for m in cargos]
     results = simulate_many(specs, progress=progress)
     table = []
@@ -186,8 +194,8 @@ def energy_study(out: Path, duration: float = 120.0, cargo: float = 0.0,
     """Damper energy per event, passive / active unlimited / active limited, quarter and half (Tables 7.2/7.3).
 
     The unlimited designs run only up to the ramp: their near-cancelled springs (ride quality's G1 ≈ −ks)
-    cannot carry the body up the 7 % ramp, and the suspension runs past a metre of travel (no bushings in
-    this model); their later events read n/a.
+    cannot carry the body up the 7 % ramp, and the suspension runs past a metre of travel (the constant-speed
+    model has no bushings; the complex one has); their later events read n/a.
     """
     designs = {"passive": load_design("passive")}
     for approach in ("quarter", "half"):
@@ -195,9 +203,9 @@ def energy_study(out: Path, duration: float = 120.0, cargo: float = 0.0,
     unlimited = {f"{a} unlimited": design_at(a, "ride_quality", 18000.0, limits=False) for a in ("quarter", "half")}
     before_ramp = min(duration, math.floor(custom_events()["ramp"][0] / SPEED))
     runs = [(label, RunSpec(controller=d, cargo=cargo, road="custom", speed=SPEED, duration=duration,
-                            mode="nonlinear")) for label, d in designs.items()]
+                            mode="limited")) for label, d in designs.items()]
     runs += [(label, RunSpec(controller=d, cargo=cargo, road="custom", speed=SPEED, duration=before_ramp,
-                             mode="nonlinear")) for label, d in unlimited.items()]
+                             mode="limited")) for label, d in unlimited.items()]
     results = dict(zip([label for label, _ in runs], simulate_many([spec for _, spec in runs], progress=progress)))
     table = []
     for event, windows in event_windows(duration, Vehicle().wheelbase).items():
@@ -281,6 +289,114 @@ def event_figures(results: dict[str, RunResult], out: Path, active: str = "half 
         plt.close(figure)
         paths.append(path)
     return paths
+
+
+# ---------------------------------------------------------------------------------------- speed-drop study
+
+SPEED_DROP_CONTROLLERS = ("passive", "ride_quality_half", "road_holding_half")
+
+
+def speed_drop_study(
+    out: Path,
+    duration: float = 60.0,
+    cargo: float = 0.0,
+    controllers: Sequence[str] = SPEED_DROP_CONTROLLERS,
+    road: str = "rough",
+    progress: bool | None = None,
+) -> tuple[list[dict[str, Any]], dict[tuple[str, str, str], RunResult]]:
+    """The forward-speed drop on ``road`` against a flat road, passive against active (§1.7, §2.9).
+
+    First the engine torque that holds 20 m/s on the flat road is found (the passive truck under cruise control,
+    its mean torque over the second half of the run). Every controller then runs both roads twice: with that
+    torque held (``throttle held``: the speed falls where the road takes energy) and under cruise control
+    (``cruise``: the speed is held and the engine pays). ``engine + actuators`` counts the actuators' positive
+    work as drawn from the engine (Table 7.1) with nothing regenerated.
+
+    Returns the table (one row a controller × road × drive) and the runs by (controller, road, drive).
+    """
+    flat_cruise = simulate(RunSpec(controller="passive", cargo=cargo, road="flat", speed=SPEED, duration=duration,
+                                   mode="nonlinear"), progress)
+    t = flat_cruise.column("t")
+    held_torque = float(np.mean(flat_cruise.column("engine_torque")[t >= 0.5 * duration]))
+    results: dict[tuple[str, str, str], RunResult] = {}
+    for controller in controllers:
+        for surface in ("flat", road):
+            for drive, torque in (("cruise", None), ("throttle held", held_torque)):
+                spec = RunSpec(controller=controller, cargo=cargo, road=surface, speed=SPEED, duration=duration,
+                               mode="nonlinear", engine_torque=torque)
+                results[(controller, surface, drive)] = simulate(spec, progress)
+    table = []
+    for (controller, surface, drive), result in results.items():
+        energy, driving_summary = result.summary["energy"], result.summary["driving"]
+        kilometres = driving_summary["distance"] / 1000.0
+        positive = sum(metrics.actuator_energy(result.column(f"act_power_{a}"), result.column("t"))[0] for a in "fr")
+        table.append({
+            "controller": controller, "road": surface, "drive": drive, "engine_torque_Nm": driving_summary["engine_torque_mean"],
+            "speed_end": driving_summary["speed_end"], "speed_mean": driving_summary["speed_mean"],
+            "distance_m": driving_summary["distance"],
+            "engine_J_per_km": energy["engine"] / kilometres,
+            "engine_and_actuators_J_per_km": (energy["engine"] + positive) / kilometres,
+            "dampers_J_per_km": (energy["damper_f"] + energy["damper_r"]) / kilometres,
+            "tire_dampers_J_per_km": (energy["tire_damper_f"] + energy["tire_damper_r"]) / kilometres,
+            "actuator_positive_J_per_km": positive / kilometres,
+            "actuator_net_J_per_km": (energy["actuator_f"] + energy["actuator_r"]) / kilometres,
+            "drag_J_per_km": energy["drag"] / kilometres,
+            "rolling_J_per_km": (energy["rolling_f"] + energy["rolling_r"]) / kilometres,
+            "slip_J_per_km": (energy["slip_f"] + energy["slip_r"]) / kilometres,
+            "balance_residual": energy["balance_residual"],
+        })
+    for row in table:
+        (flat,) = [r for r in table if (r["controller"], r["road"], r["drive"]) == (row["controller"], "flat", row["drive"])]
+        row["speed_drop"] = flat["speed_end"] - row["speed_end"]
+        row["extra_engine_J_per_km"] = row["engine_J_per_km"] - flat["engine_J_per_km"]
+        row["extra_engine_and_actuators_J_per_km"] = row["engine_and_actuators_J_per_km"] - flat["engine_and_actuators_J_per_km"]
+    out.mkdir(parents=True, exist_ok=True)
+    write_results(table, out / "speed_drop.csv")
+    speed_drop_figure(results, road, out / "speed_drop.png")
+    return table, results
+
+
+def speed_drop_figure(results: dict[tuple[str, str, str], RunResult], road: str, path: Path) -> Path:
+    """Speed against distance with the throttle held (rough and flat), and the cruise runs' engine energy."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    controllers = list(dict.fromkeys(key[0] for key in results))
+    figure, (speeds, energies) = plt.subplots(1, 2, figsize=(12, 4.5), gridspec_kw={"width_ratios": [1.6, 1]})
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for colour, controller in zip(colours, controllers):
+        for surface, style in (("flat", ":"), (road, "-")):
+            result = results[(controller, surface, "throttle held")]
+            speeds.plot(result.column("x"), result.column("speed"), style, color=colour, lw=1.3,
+                        label=f"{controller}, {surface}")
+    speeds.set_xlabel("distance (m)")
+    speeds.set_ylabel("forward speed (m/s)")
+    speeds.set_title("throttle held at the flat road's 20 m/s torque")
+    speeds.legend(fontsize=8)
+    width = 0.38
+    for i, surface in enumerate(("flat", road)):
+        wheels, actuators = [], []
+        for controller in controllers:
+            result = results[(controller, surface, "cruise")]
+            metres = result.summary["driving"]["distance"]  # J/m = kJ/km
+            wheels.append(result.summary["energy"]["engine"] / metres)
+            actuators.append(sum(metrics.actuator_energy(result.column(f"act_power_{a}"), result.column("t"))[0]
+                                 for a in "fr") / metres)
+        where = np.arange(len(controllers)) + (i - 0.5) * width
+        energies.bar(where, wheels, width, color=colours[i], label=f"{surface}: engine to the wheels")
+        energies.bar(where, actuators, width, bottom=wheels, color=colours[i], alpha=0.4, hatch="//",
+                     label=f"{surface}: actuators' positive work")
+    energies.set_xticks(np.arange(len(controllers)), controllers, fontsize=8, rotation=15)
+    energies.set_ylabel("energy (kJ/km)")
+    energies.set_title("cruise control at 20 m/s")
+    energies.legend(fontsize=7, loc="lower right")
+    figure.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=90)
+    plt.close(figure)
+    return path
 
 
 def _fmt(value: Any) -> str:

@@ -82,8 +82,10 @@ def _ride_section(table: list[dict[str, Any]], duration: float) -> str:
     return "\n".join([
         "## 3b. Ride indices (Table 6.5)",
         "",
-        f"ZI = ∫z̈cg² dt, TI = ∫θ̈² dt, {duration:g} s on the custom road at 20 m/s, nonlinear mode (lift-off, "
-        "±70 kN, 40/75 hp); gains designed at 18 t.",
+        f"ZI = ∫z̈cg² dt, TI = ∫θ̈² dt, {duration:g} s on the custom road at 20 m/s, limited mode (constant "
+        "speed, lift-off, ±70 kN, 40/75 hp); gains designed at 18 t. (In the complex model, with the CG 0.6 m "
+        "above the hubs, the quarter-car ride-quality gains cannot hold the truck up in pitch at any cargo, nor "
+        "the half-car ones at 18 t: see `mjsusp.driving.pitch_stability`.)",
         "",
         ex.markdown_table(table),
         "",
@@ -105,7 +107,7 @@ def _energy_section(table: list[dict[str, Any]], verdicts: dict[str, Any], durat
         "## 3c. Energy with realistic limits (chapter 7, Tables 7.2, 7.3)",
         "",
         f"Damper energy dissipated in each event of the custom road (J; the thesis's \"hp\" in Tables 7.2/7.3 are "
-        f"read here as energies: divide by 745.7 for hp·s), cargo 0, {duration:g} s, nonlinear mode. Limited: "
+        f"read here as energies: divide by 745.7 for hp·s), cargo 0, {duration:g} s, limited mode (constant speed). Limited: "
         "±70 kN and 40/75 hp; unlimited runs stop before the ramp (see mjsusp.experiments.energy_study). Saved = "
         "passive − limited; net cost = actuator work − saved (positive: active spends more than it saves).",
         "",
@@ -120,8 +122,48 @@ def _energy_section(table: list[dict[str, Any]], verdicts: dict[str, Any], durat
         f"{verdicts['active_saves_damper_energy']}.",
         f"* \"Half-car control saves more than quarter-car\": **{verdicts['half_saves_more_than_quarter']}**.",
         "* The thesis counts the actuator's budget (25 % of the engine) as free; here the actuator's work is a "
-        "cost. The bushings of Figure 7.9 are part of the complex model (not yet built).",
+        "cost. The bushings of Figure 7.9 are part of the complex model; section 3e follows the energy from the "
+        "engine in it.",
     ])
+
+
+def _speed_drop_section(table: list[dict[str, Any]], duration: float, out: Path) -> str:
+    held = [r for r in table if r["drive"] == "throttle held" and r["road"] != "flat"]
+    cruise = [r for r in table if r["drive"] == "cruise" and r["road"] != "flat"]
+    passive = next(r for r in held if r["controller"] == "passive")
+    less = [r["controller"] for r in held if r["controller"] != "passive" and r["speed_drop"] < passive["speed_drop"]]
+    columns = ["controller", "road", "drive", "engine_torque_Nm", "speed_end", "speed_drop", "engine_J_per_km",
+               "extra_engine_J_per_km", "dampers_J_per_km", "tire_dampers_J_per_km", "actuator_positive_J_per_km",
+               "extra_engine_and_actuators_J_per_km", "drag_J_per_km", "rolling_J_per_km", "slip_J_per_km",
+               "balance_residual"]
+    lines = [
+        "## 3e. Forward-speed drop on the rough road (§1.7, §2.9), complex model",
+        "",
+        f"Cargo 0, {duration:g} s from 20 m/s, nonlinear mode (engine, gearbox, cruise control, tire slip, drag, "
+        "rolling resistance, bushings, limits). *Throttle held*: the engine torque that keeps 20 m/s on the flat "
+        "road, held; *cruise*: the PD cruise control holds 20 m/s and the engine pays for the road. Speed drop = "
+        "end speed on the flat road − on the rough road (same drive). Energies per km of road; the actuators' "
+        "positive work is counted as drawn from the engine with nothing regenerated.",
+        "",
+        ex.markdown_table(table, columns),
+        "",
+        f"![speed drop]({(out / 'speed_drop' / 'speed_drop.png').relative_to(out)})",
+        "",
+        f"* \"A truck with active suspension loses less speed on a rough road\" (Efatpenah, §2.9): "
+        f"**{bool(less)}**" + (f" for {', '.join(less)}" if less else "") + ". With the throttle held the passive "
+        f"truck loses {passive['speed_drop']:.3g} m/s; "
+        + ", ".join(f"{r['controller']} {r['speed_drop']:.3g} m/s" for r in held if r["controller"] != "passive")
+        + ".",
+        "* Under cruise control the rough road costs the engine "
+        + ", ".join(f"{r['controller']} {r['extra_engine_J_per_km'] / 1e3:,.0f} kJ/km" for r in cruise)
+        + " more than the flat road; with the actuators' positive work, "
+        + ", ".join(f"{r['controller']} {r['extra_engine_and_actuators_J_per_km'] / 1e3:,.0f} kJ/km" for r in cruise)
+        + ".",
+        "* The speed is lost where the road takes energy: the tire's normal force leans back on every rising "
+        "slope. Suspension dampers per km under cruise: "
+        + ", ".join(f"{r['controller']} {r['dampers_J_per_km'] / 1e3:,.0f} kJ/km" for r in cruise) + ".",
+    ]
+    return "\n".join(lines)
 
 
 def _settings(quick: bool) -> dict[str, dict[str, Any]]:
@@ -132,12 +174,13 @@ def _settings(quick: bool) -> dict[str, dict[str, Any]]:
                               scenarios=(("quarter", "ride_quality"), ("half", "ride_quality"))),
             "ride-indices": dict(duration=40.0, cargos=(0.0, 18000.0)),
             "energy": dict(duration=40.0),
+            "speed-drop": dict(duration=10.0, controllers=("passive", "ride_quality_half")),
         }
     return {"gain-sets": dict(duration=180.0, cargos=CARGOS), "ride-indices": dict(duration=120.0, cargos=CARGOS),
-            "energy": dict(duration=120.0)}
+            "energy": dict(duration=120.0), "speed-drop": dict(duration=60.0)}
 
 
-EXPERIMENTS = ("gain-sets", "ride-indices", "energy", "figures")
+EXPERIMENTS = ("gain-sets", "ride-indices", "energy", "figures", "speed-drop")
 
 
 def run_experiment(name: str, out: Path, quick: bool = False, scheduler: str | None = None,
@@ -154,6 +197,9 @@ def run_experiment(name: str, out: Path, quick: bool = False, scheduler: str | N
     if name == "ride-indices":
         rows = ex.ride_indices_study(out, progress=progress, **settings["ride-indices"])
         return _ride_section(rows, settings["ride-indices"]["duration"])
+    if name == "speed-drop":
+        rows, _ = ex.speed_drop_study(out / "speed_drop", progress=progress, **settings["speed-drop"])
+        return _speed_drop_section(rows, settings["speed-drop"]["duration"], out)
     rows, results = ex.energy_study(out, progress=progress, **settings["energy"])
     if name == "energy":
         return _energy_section(rows, ex.energy_verdicts(rows), settings["energy"]["duration"])
@@ -174,6 +220,7 @@ def reproduce(out: Path, quick: bool = False, scheduler: str | None = None, prog
         _energy_section(energy_rows, ex.energy_verdicts(energy_rows), settings["duration"]),
         "## 3d. Figures: passive against active ride quality (half car, limited), custom road events\n\n"
         + "\n".join(f"![{p.stem}]({p.relative_to(out)})" for p in figures),
+        run_experiment("speed-drop", out, quick, scheduler, progress),
     ]
     header = [
         "# mjsusp: the thesis's study, reproduced" + (" (quick)" if quick else ""),

@@ -1,4 +1,6 @@
-from mjsusp.experiments import energy_verdicts, gain_set_verdicts, markdown_table, ride_index_crossover
+import pytest
+
+from mjsusp.experiments import energy_verdicts, gain_set_verdicts, markdown_table, ride_index_crossover, speed_drop_study
 
 
 def test_reproduce_quick_writes_its_report(cli, tmp_path):
@@ -6,10 +8,10 @@ def test_reproduce_quick_writes_its_report(cli, tmp_path):
     assert result.returncode == 0, result.stderr
     report = (tmp_path / "study" / "report.md").read_text()
     for heading in ("3a. Gain-set study", "3b. Ride indices", "3c. Energy with realistic limits", "3d. Figures",
-                    "Table 6.2", "Errata"):
+                    "3e. Forward-speed drop", "Table 6.2", "Errata"):
         assert heading in report
     for name in ("gain_set_study/gain_set_study.csv", "ride_indices.csv", "energy_by_event.csv",
-                 "figures/event_single_bump.png"):
+                 "figures/event_single_bump.png", "speed_drop/speed_drop.csv", "speed_drop/speed_drop.png"):
         assert (tmp_path / "study" / name).exists(), name
 
 
@@ -43,3 +45,19 @@ def test_experiment_subcommand(cli, tmp_path):
     section = (tmp_path / "e" / "energy.md").read_text()
     assert "3c. Energy" in section and (tmp_path / "e" / "energy_by_event.csv").exists()
     assert cli("experiment", "tea", "--out", str(tmp_path / "e")).returncode == 2
+
+
+def test_speed_drop_study_rough_against_flat(tmp_path):
+    table, results = speed_drop_study(tmp_path, duration=8.0, controllers=("passive", "ride_quality_half"))
+    assert len(table) == 2 * 2 * 2 and (tmp_path / "speed_drop.png").stat().st_size > 10_000
+    by = {(r["controller"], r["road"], r["drive"]): r for r in table}
+    for controller in ("passive", "ride_quality_half"):
+        flat_held, rough_held = by[(controller, "flat", "throttle held")], by[(controller, "rough", "throttle held")]
+        assert flat_held["speed_drop"] == 0.0 and abs(flat_held["speed_end"] - 20.0) < 0.1  # the held torque holds it
+        assert rough_held["speed_drop"] > 0.05  # the rough road takes the energy the dampers dissipate
+        assert rough_held["engine_J_per_km"] == pytest.approx(flat_held["engine_J_per_km"], rel=0.01)
+        cruise = by[(controller, "rough", "cruise")]
+        assert abs(cruise["speed_end"] - 20.0) < 0.1 and cruise["extra_engine_J_per_km"] > 0.5 * cruise["dampers_J_per_km"]
+        assert all(abs(r["balance_residual"]) < 0.005 for r in table)
+    assert by[("passive", "rough", "cruise")]["actuator_positive_J_per_km"] == 0.0
+    assert by[("ride_quality_half", "rough", "cruise")]["actuator_positive_J_per_km"] > 0.0
