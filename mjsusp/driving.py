@@ -8,7 +8,7 @@ wheels' spin; every physics step this module computes the forces that chapter 4 
   spring-damper on the hub's distance d from the road along n, N = max(0, F_static + kt·(r − d) − bt·ḋ): it
   pushes, it never pulls, and it is 0 while the wheel is off the road. §4.2.3's code instead drops the force in
   *compression* (``if state <= 0 then p.e = 0 // no restoring force in compression``), which would let the
-  wheel sink through the road; this module follows the physical reading (erratum ``tire-liftoff-sense``). The
+  wheel sink through the road; this module follows the physical reading (erratum ``tire_liftoff_sense``). The
   longitudinal force is eqs 4-8/4-9 with Appendix N's regularisation: κ = (r·ω − v_t)/max(|v_t|, v_min),
   clipped to ±1, F = μ·N·κ/κ_max, saturated at ±μ·N. It acts at the contact patch: a force along t at the hub
   and the moment −r·F on the wheel.

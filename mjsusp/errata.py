@@ -111,6 +111,20 @@ ERRATA: tuple[Erratum, ...] = (
         "310 hp in §4.2.4",
         "the actuator power limits 40 hp / 75 hp of Table 7.1 are used as printed",
     ),
+    Erratum(
+        "tire_liftoff_sense",
+        "§4.2.3's tire code against Appendix N and the text",
+        "if state <= 0 then p.e = 0 // no restoring force in compression",
+        "no force in tension: a tire pushes on the road and lets go when the wheel lifts off",
+        "the complex model (mjsusp.driving) and the limited mode clip the tire's force at 0, never its compression",
+    ),
+    Erratum(
+        "tire_code_compliance",
+        "§4.2.3's tire code against Table 1.2",
+        "c = 0.0001 (kt = 10 MN/m)",
+        "kt = 1.68 MN/m front, 3.36 MN/m rear (Table 1.2)",
+        "Table 1.2's stiffnesses are used",
+    ),
 )
 
 

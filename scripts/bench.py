@@ -8,7 +8,7 @@ Prints:
   on the same model, steps/s, and its ratio to raw ``mj_step``;
 * 25 runs (five cargo masses × five designs) one after the other against the same 25 on ``mujoco.batch.Batch``
   (``simulate_many``), wall time and ratio;
-* the wall time of one 180 s run at 1 ms (``simulate``, road and model build included);
+* the wall time of one 180 s run at 1 ms in each mode (``simulate``, road and model build included);
 * with ``--gain-study``, the wall time of the full gain-set study (``mjsusp.experiments``; 100 runs × 180 s).
 
 The 25 runs share five models (one per cargo) and one road, made once: both ways benefit alike.
@@ -52,7 +52,7 @@ def main() -> None:
                         help="also time the full gain-set study: 100 runs of 180 s (one variant), into a fresh folder")
     args = parser.parse_args()
 
-    spec = RunSpec(controller="ride_quality_half", cargo=9000.0, road="rough", duration=args.duration, mode="nonlinear")
+    spec = RunSpec(controller="ride_quality_half", cargo=9000.0, road="rough", duration=args.duration, mode="limited")
     run = prepare(spec)
     exported = to_xml(build_spec(run.truck_model.truck, run.truck_model.road, force_limit=run.design.force_limit,
                                  tire_liftoff=True, timestep=spec.dt))
@@ -91,9 +91,12 @@ def main() -> None:
 
     long_run = dataclasses.replace(spec, duration=180.0)
     wall = best(cold(long_run), args.repeat)
-    print(f"one 180 s run at 1 ms (nonlinear): {wall:7.2f} s wall, road and model build included (goal < 2 s)")
+    print(f"one 180 s run at 1 ms (limited):   {wall:7.2f} s wall, road and model build included (goal < 2 s)")
     linear = best(cold(dataclasses.replace(long_run, mode="linear")), args.repeat)
     print(f"one 180 s run at 1 ms (linear):    {linear:7.2f} s wall")
+    driving = best(cold(dataclasses.replace(long_run, mode="nonlinear")), args.repeat)
+    print(f"one 180 s run at 1 ms (nonlinear): {driving:7.2f} s wall ({driving / wall:.1f} x limited; the complex "
+          "model's forces are computed in Python every step)")
     if args.gain_study:
         import tempfile
         from pathlib import Path
