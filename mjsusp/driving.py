@@ -263,8 +263,8 @@ class DrivingTruck:
         self.suspension_actuators = law.actuators
         self.gear = 0
         self.demand = 0.0
-        self.last_shift = 0
         self.shift_steps = int(round(vehicle.driveline.shift_interval / dt))
+        self.last_shift = -self.shift_steps  # free to shift from the first step
         self.previous_speed = command.set_speed
         self.previous_hub_velocity = [(0.0, 0.0), (0.0, 0.0)]
         self.previous_sensors = np.zeros(model.nsensordata)

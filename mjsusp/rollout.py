@@ -928,8 +928,11 @@ def _check_driving_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:
                     f"the truck reached the end of road {road.road.name} ({road.road_x[-1]:g} m) at t = {t:.4f} s: "
                     "use a longer road or a shorter duration"
                 )
-            column = "x" if name == "row" else name.replace("susp_", "").replace("defl", "defl")
-            value = rows[row, index[column]] if name != "row" else rows[row].tolist()
+            if name == "row":
+                bad_columns = [c for c, v in zip(driving.COLUMNS, rows[row]) if not math.isfinite(v)]
+                name, value = bad_columns[0], rows[row, index[bad_columns[0]]]
+            else:
+                value = rows[row, index[name.removeprefix("susp_")]]
             raise SimulationDiverged(f"simulation diverged at t = {t:.4f} s: {name} = {value} (dt {dt:g} s; try a smaller --dt)")
     if warnings:
         raise SimulationDiverged(

@@ -149,6 +149,8 @@ class DrivelineParameters:
             raise ValueError("driveline.gear_ratios must list at least one ratio")
         if any(b >= a for a, b in zip(self.gear_ratios, self.gear_ratios[1:])):
             raise ValueError(f"driveline.gear_ratios must decrease from first gear, got {list(self.gear_ratios)!r}")
+        if self.light_load_share > 1.0:
+            raise ValueError(f"driveline.light_load_share must be at most 1, got {self.light_load_share!r}")
         if self.downshift_speed >= self.upshift_speed:
             raise ValueError(
                 f"driveline.downshift_speed ({self.downshift_speed:g} rpm) must be below upshift_speed "

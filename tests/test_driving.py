@@ -234,3 +234,34 @@ def test_on_a_gentle_road_the_complex_model_stays_near_the_linear_one(controller
     error = np.interp(x_linear[keep], x_driving, driving_heave) - linear[keep]
     nrmse = math.sqrt(np.mean(error**2) / np.mean(linear[keep] ** 2))
     assert nrmse < 0.10
+
+
+def test_driving_options_are_checked():
+    with pytest.raises(ValueError, match="engine-torque needs mode nonlinear"):
+        RunSpec(mode="limited", engine_torque=300.0).check()
+    with pytest.raises(ValueError, match="engine-off-at"):
+        RunSpec(mode="nonlinear", engine_off_at=float("nan")).check()
+    with pytest.raises(ValueError, match="initial state"):
+        RunSpec(mode="nonlinear", initial_state=(0.0,) * 8).check()
+
+
+def test_the_truck_leaving_the_road_is_reported():
+    from mjsusp.errors import SimulationDiverged
+
+    short = Road("short", np.zeros(1001))  # 50 m: the truck needs 200
+    with pytest.raises(SimulationDiverged, match="end of road short"):
+        simulate(RunSpec(controller="passive", road=short, speed=20.0, duration=10.0, mode="nonlinear"))
+
+
+def test_a_held_throttle_accelerates_the_truck_in_its_gears():
+    # full throttle (2000 N m asked, the map gives at most 1288) from 5 m/s: it accelerates and shifts up
+    result = simulate(RunSpec(controller="passive", road=make_road("flat", 800.0), speed=5.0, duration=30.0,
+                              mode="nonlinear", engine_torque=2000.0))
+    drive = result.summary["driving"]
+    assert drive["speed_end"] > 20.0 and drive["gears_used"][0] == 1 and len(drive["gears_used"]) >= 4
+    assert np.all(result.column("engine_torque") <= VEHICLE.engine.peak_torque)
+    rpm, gear = result.column("engine_speed"), result.column("gear")
+    top = len(VEHICLE.driveline.gear_ratios)
+    assert np.all(rpm[gear < top] <= VEHICLE.driveline.upshift_speed + 100.0)  # within a step's shift
+    assert np.all(rpm <= VEHICLE.engine.speeds[-1])  # in top gear the governor holds it
+    assert abs(result.summary["energy"]["balance_residual"]) < 1e-3

@@ -358,3 +358,13 @@ def test_timestep_and_view_follow_the_arguments():
     assert model.stat.extent == pytest.approx(10.0)
     assert model.vis.map.znear * model.stat.extent == pytest.approx(0.1)
     assert model.vis.map.zfar * model.stat.extent >= 2000.0
+
+
+def test_applied_tire_forces_make_the_tire_actuators_inert():
+    model = TruckModel.build(loaded(9000.0), bumpy_road(), tire_forces="applied", hub_drop=0.6).model
+    for name in ("tire_front", "tire_rear"):
+        actuator = model.actuator(name)
+        assert np.all(actuator.gainprm == 0) and np.all(actuator.biasprm == 0)
+    assert model.body("axle_front").pos[2] == pytest.approx(-0.6)
+    with pytest.raises(ValueError, match="tire_forces"):
+        TruckModel.build(loaded(0.0), bumpy_road(), tire_forces="contact")
