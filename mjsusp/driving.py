@@ -26,10 +26,13 @@ wheels' spin; every physics step this module computes the forces that chapter 4 
 Stiff slip at low speed
 -----------------------
 Below v_min the slip force is a damper on the slip velocity, μ·N/(κ_max·v_min) N s/m: on the wheel's
-inertia (58–110 kg at the rim) that is faster than an explicit 1 ms step can follow. The wheel-spin joints'
-``dof_damping`` is therefore set every step to r²·∂F/∂(slip velocity), which MuJoCo's ``implicitfast``
-integrator treats implicitly, and the same damping force at the step's start is given back through
-``qfrc_applied``: the force is the slip law's at the step's start, its change over the step taken implicitly.
+inertia (58–110 kg at the rim) that is faster than an explicit 1 ms step can follow. Where r²·∂F/∂(slip
+velocity)·dt exceeds ``IMPLICIT_SLIP`` of the wheel's inertia, the wheel-spin joint's ``dof_damping`` is set to
+it for the step, which MuJoCo's ``implicitfast`` integrator treats implicitly, and the same damping force at
+the step's start is given back through ``qfrc_applied``: the force is the slip law's at the step's start, its
+change over the step taken implicitly on the spin. That implicit part is a moment without its force at the
+hub; the ledger counts its work with the slip's. At cruising speed the slip is soft enough (D·dt/J ≈ 0.05)
+to stay explicit, so that the slip loss is the slip force's work alone.
 
 Energy ledger
 -------------
@@ -56,6 +59,9 @@ from mjsusp.mjcf import TruckModel, hub_rest_height
 from mjsusp.vehicle import GRAVITY, EngineParameters, LoadedTruck, Vehicle
 
 RPM = 30.0 / math.pi  # rpm per rad/s
+#: The slip force's spin damping D is integrated implicitly where D·dt exceeds this share of the wheel's inertia
+#: (explicit Euler is stable below 2); below it the force is explicit, and its whole work is slip loss.
+IMPLICIT_SLIP = 0.2
 
 #: Per-step record of a driving run, one row a physics step (state at the step's start, forces over the step).
 ROW = (
@@ -249,6 +255,7 @@ class DrivingTruck:
                 bt=parameters.tire_damping,
                 preload=truck_model.tire_preload[i],
                 radius=parameters.wheel_radius,
+                spin_inertia=parameters.wheel_inertia,
                 travel=vehicle.bushings.travel_front if i == 0 else vehicle.bushings.travel_rear,
                 bushing=vehicle.bushings.stiffness_front if i == 0 else vehicle.bushings.stiffness_rear,
                 damper=truck_model.damper_front if i == 0 else truck_model.damper_rear,
@@ -377,9 +384,12 @@ class DrivingTruck:
             row[3] = 0.0
             row[4] = -radius * traction + rolling_torque
             row[5] = 0.0
-            # the slip force's dependence on the spin, implicit: damping r²·∂F/∂v_slip, its start value given back
+            # where the slip force is too stiff for an explicit step, its dependence on the spin is implicit:
+            # damping r²·∂F/∂v_slip, the damping force at the step's start given back
             qfrc[axle["spin"]] -= float(qfrc_damper[axle["spin"]])
             spin_damping = radius * radius * slope_of_force
+            if spin_damping * dt < IMPLICIT_SLIP * axle["spin_inertia"]:
+                spin_damping = 0.0
             spin_dof_damping[axle["spin"]] = spin_damping
             deflection = float(qpos[axle["susp"].qpos])
             excess = bushing_excess(deflection, axle["travel"])
