@@ -383,7 +383,8 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.set_defaults(run=_cmd_reproduce)
 
     experiment = commands.add_parser("experiment", help="one of the thesis's experiments (part of reproduce)")
-    experiment.add_argument("name", choices=("gain-sets", "ride-indices", "energy", "figures", "speed-drop"))
+    experiment.add_argument("name", choices=("gain-sets", "ride-indices", "energy", "figures", "speed-drop",
+                                             "drive-energy"))
     experiment.add_argument("--out", metavar="DIR", required=True)
     experiment.add_argument("--quick", action="store_true")
     experiment.add_argument("--scheduler", metavar="ADDRESS", help="run the gain-set sweep on a dask cluster")

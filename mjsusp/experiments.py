@@ -399,6 +399,108 @@ def speed_drop_figure(results: dict[tuple[str, str, str], RunResult], road: str,
     return path
 
 
+# ------------------------------------------------------------------------- chapter 7 in the complex model
+
+EVENT_SETTLE_DISTANCE = EVENT_SETTLE * SPEED  # m past an event's end over which its energy is counted
+ENGINE_SHARES = (("drag", ("drag",)), ("rolling", ("rolling_f", "rolling_r")), ("slip", ("slip_f", "slip_r")),
+                 ("dampers", ("damper_f", "damper_r")), ("tire dampers", ("tire_damper_f", "tire_damper_r")))
+
+
+def drive_energy_study(
+    out: Path,
+    cargo: float = 0.0,
+    controllers: Sequence[str] = SPEED_DROP_CONTROLLERS,
+    progress: bool | None = None,
+) -> tuple[list[dict[str, Any]], dict[str, RunResult]]:
+    """Where the engine's energy goes in each event of the custom road, passive against active (complex model).
+
+    Each controller drives the whole custom road under cruise control at 20 m/s. An event's window runs from
+    the front wheel reaching its start to the rear wheel passing ``EVENT_SETTLE_DISTANCE`` m beyond its end;
+    its energies are differences of the trace's ``work_*`` columns (integrated at every physics step). The
+    actuators' positive work is counted as drawn from the engine, with nothing regenerated (Table 7.1).
+    """
+    events = custom_events()
+    truck = Vehicle().loaded(cargo)
+    distance = events["rough"][1] + EVENT_SETTLE_DISTANCE + truck.wheelbase
+    duration = math.ceil(distance / SPEED * 1.15)  # room for the speed lost on the ramp
+    specs = [RunSpec(controller=c, cargo=cargo, road="custom", speed=SPEED, duration=duration, mode="nonlinear")
+             for c in controllers]
+    results = {c: simulate(spec, progress) for c, spec in zip(controllers, specs)}
+    table = []
+    for event, (start, end) in events.items():
+        for controller, result in results.items():
+            front, rear = _wheel_positions(result)
+            first = int(np.searchsorted(front, start))
+            last = min(int(np.searchsorted(rear, end + EVENT_SETTLE_DISTANCE)), rear.size - 1)
+
+            def spent(*names: str) -> float:
+                return float(sum(result.column(f"work_{n}")[last] - result.column(f"work_{n}")[first] for n in names))
+
+            row: dict[str, Any] = {"event": event, "controller": controller,
+                                   "window_m": f"{start - truck.cg_to_front:.0f}-{end + EVENT_SETTLE_DISTANCE:.0f}"}
+            row["engine_J"] = spent("engine")
+            row["actuator_positive_J"] = spent("actuator_positive_f", "actuator_positive_r")
+            row["engine_and_actuators_J"] = row["engine_J"] + row["actuator_positive_J"]
+            for label, names in ENGINE_SHARES:
+                row[f"{label}_J"] = spent(*names)
+            # what the engine and the actuators gave and was not lost: height climbed, speed, springs
+            row["stored_J"] = row["engine_J"] + spent("actuator_f", "actuator_r", "bushing_f", "bushing_r") - sum(
+                row[f"{label}_J"] for label, _ in ENGINE_SHARES)
+            row["speed_min"] = float(np.min(result.column("speed")[first : last + 1]))
+            table.append(row)
+    for row in table:
+        passive = next(r for r in table if r["event"] == row["event"] and r["controller"] == "passive")
+        row["extra_vs_passive_J"] = row["engine_and_actuators_J"] - passive["engine_and_actuators_J"]
+    out.mkdir(parents=True, exist_ok=True)
+    write_results(table, out / "drive_energy_by_event.csv")
+    drive_energy_figure(table, out / "drive_energy_by_event.png")
+    return table, results
+
+
+def _wheel_positions(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
+    """Road x of the front and rear hubs at every trace row, m (the CG's start is the road's start + b)."""
+    truck = result.spec.vehicle.loaded(result.spec.cargo)
+    cg = truck.cg_to_rear + result.column("x")
+    return cg + truck.cg_to_front, cg - truck.cg_to_rear
+
+
+def drive_energy_figure(table: list[dict[str, Any]], path: Path) -> Path:
+    """Per event and controller: the engine's energy split into where it went, the actuators' work on top."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    events = list(dict.fromkeys(r["event"] for r in table))
+    controllers = list(dict.fromkeys(r["controller"] for r in table))
+    figure, axes = plt.subplots(1, len(events), figsize=(3.2 * len(events), 4.2))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for axis, event in zip(np.atleast_1d(axes), events):
+        rows = [next(r for r in table if r["event"] == event and r["controller"] == c) for c in controllers]
+        where = np.arange(len(controllers))
+        axis.bar(where, [r["engine_J"] / 1e3 for r in rows], 0.6, color="0.8", label="engine to the wheels")
+        axis.bar(where, [r["actuator_positive_J"] / 1e3 for r in rows], 0.6, bottom=[r["engine_J"] / 1e3 for r in rows],
+                 color="0.55", hatch="//", label="actuators' positive work")
+        bottom = np.zeros(len(rows))
+        shares = [(f"lost: {label}", f"{label}_J") for label, _ in ENGINE_SHARES] + [("stored: climb, speed", "stored_J")]
+        for colour, (label, key) in zip(colours, shares):
+            values = np.array([r[key] / 1e3 for r in rows])
+            axis.bar(where, values, 0.25, bottom=bottom, color=colour, label=label)
+            bottom += values
+        axis.set_xticks(where, controllers, rotation=25, fontsize=7)
+        axis.set_title(event.replace("_", " "), fontsize=9)
+    np.atleast_1d(axes)[0].set_ylabel("energy (kJ)")
+    handles, labels = np.atleast_1d(axes)[0].get_legend_handles_labels()
+    figure.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=7)
+    figure.suptitle("custom road, cruise control at 20 m/s: the engine's energy per event (wide bars) and where "
+                    "it went (narrow bars)", fontsize=10)
+    figure.tight_layout(rect=(0, 0.07, 1, 1))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=90)
+    plt.close(figure)
+    return path
+
+
 def _fmt(value: Any) -> str:
     if value is None:
         return "–"

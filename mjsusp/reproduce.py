@@ -166,6 +166,34 @@ def _speed_drop_section(table: list[dict[str, Any]], duration: float, out: Path)
     return "\n".join(lines)
 
 
+def _drive_energy_section(table: list[dict[str, Any]], out: Path) -> str:
+    controllers = list(dict.fromkeys(r["controller"] for r in table))
+    active = [c for c in controllers if c != "passive"]
+    totals = {c: sum(r["engine_and_actuators_J"] for r in table if r["controller"] == c) for c in controllers}
+    saving = {c: [r["event"] for r in table if r["controller"] == c and r["extra_vs_passive_J"] < 0] for c in active}
+    columns = ["event", "controller", "window_m", "engine_J", "actuator_positive_J", "engine_and_actuators_J",
+               "extra_vs_passive_J", "drag_J", "rolling_J", "slip_J", "dampers_J", "tire dampers_J", "stored_J",
+               "speed_min"]
+    return "\n".join([
+        "## 3f. Chapter 7 in the complex model: the engine pays for everything",
+        "",
+        "Cargo 0, cruise control at 20 m/s over the whole custom road, nonlinear mode (bushings, ±70 kN, 40/75 hp). "
+        "Each event's window runs from the front wheel reaching it to the rear wheel 80 m past it; energies (J) "
+        "are differences of the trace's `work_*` columns, integrated at every physics step. *Stored* is what "
+        "the engine and actuators gave and was not lost (height on the ramp, speed); *extra vs passive* counts "
+        "the actuators' positive work as drawn from the engine.",
+        "",
+        ex.markdown_table(table, columns),
+        "",
+        f"![engine energy by event]({(out / 'drive_energy' / 'drive_energy_by_event.png').relative_to(out)})",
+        "",
+        "* Engine and actuators over the five events: "
+        + ", ".join(f"{c} {totals[c] / 1e6:.3f} MJ" for c in controllers) + ".",
+        *[f"* {c} spends less than the passive truck in: {', '.join(saving[c]) if saving[c] else 'no event'}."
+          for c in active],
+    ])
+
+
 def _settings(quick: bool) -> dict[str, dict[str, Any]]:
     """Durations and cases of each experiment, full or quick."""
     if quick:
@@ -175,12 +203,13 @@ def _settings(quick: bool) -> dict[str, dict[str, Any]]:
             "ride-indices": dict(duration=40.0, cargos=(0.0, 18000.0)),
             "energy": dict(duration=40.0),
             "speed-drop": dict(duration=10.0, controllers=("passive", "ride_quality_half")),
+            "drive-energy": dict(controllers=("passive", "ride_quality_half")),
         }
     return {"gain-sets": dict(duration=180.0, cargos=CARGOS), "ride-indices": dict(duration=120.0, cargos=CARGOS),
-            "energy": dict(duration=120.0), "speed-drop": dict(duration=60.0)}
+            "energy": dict(duration=120.0), "speed-drop": dict(duration=60.0), "drive-energy": {}}
 
 
-EXPERIMENTS = ("gain-sets", "ride-indices", "energy", "figures", "speed-drop")
+EXPERIMENTS = ("gain-sets", "ride-indices", "energy", "figures", "speed-drop", "drive-energy")
 
 
 def run_experiment(name: str, out: Path, quick: bool = False, scheduler: str | None = None,
@@ -200,6 +229,9 @@ def run_experiment(name: str, out: Path, quick: bool = False, scheduler: str | N
     if name == "speed-drop":
         rows, _ = ex.speed_drop_study(out / "speed_drop", progress=progress, **settings["speed-drop"])
         return _speed_drop_section(rows, settings["speed-drop"]["duration"], out)
+    if name == "drive-energy":
+        rows, _ = ex.drive_energy_study(out / "drive_energy", progress=progress, **settings["drive-energy"])
+        return _drive_energy_section(rows, out)
     rows, results = ex.energy_study(out, progress=progress, **settings["energy"])
     if name == "energy":
         return _energy_section(rows, ex.energy_verdicts(rows), settings["energy"]["duration"])
@@ -221,6 +253,7 @@ def reproduce(out: Path, quick: bool = False, scheduler: str | None = None, prog
         "## 3d. Figures: passive against active ride quality (half car, limited), custom road events\n\n"
         + "\n".join(f"![{p.stem}]({p.relative_to(out)})" for p in figures),
         run_experiment("speed-drop", out, quick, scheduler, progress),
+        run_experiment("drive-energy", out, quick, scheduler, progress),
     ]
     header = [
         "# mjsusp: the thesis's study, reproduced" + (" (quick)" if quick else ""),

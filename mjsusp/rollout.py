@@ -842,7 +842,17 @@ def _run_batch(
 
 # ------------------------------------------------------------------------------------ the complex model's runs
 
-DRIVING_TRACE_COLUMNS = TRACE_COLUMNS + driving.TRACE_EXTRA
+#: The work terms of a driving run's ledger (J, positive as named): work done by the engine, the actuators
+#: (net, and positive only) and the bushings (which store, not dissipate); then the losses.
+DRIVING_WORK = ("engine", "actuator_f", "actuator_r", "actuator_positive_f", "actuator_positive_r", "bushing_f",
+                "bushing_r")
+DRIVING_LOSSES = ("drag", "rolling_f", "rolling_r", "slip_f", "slip_r", "damper_f", "damper_r", "tire_damper_f",
+                  "tire_damper_r")
+
+
+#: A driving run's trace: DESIGN's columns, the driving quantities, then every ledger term's work since the
+#: start (``work_<term>``, J, integrated at every physics step: a window's energy is a difference of two rows).
+DRIVING_TRACE_COLUMNS = TRACE_COLUMNS + driving.TRACE_EXTRA + tuple(f"work_{name}" for name in DRIVING_WORK + DRIVING_LOSSES)
 
 
 def run_recorded(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None = None) -> None:
@@ -883,6 +893,7 @@ def _run_driving(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress:
     step1, step2, apply, fill = mujoco.mj_step1, mujoco.mj_step2, truck.apply, driving.fill_after_step
     bar = _progress(nstep, progress)
     chunk_start, j = 0, 0
+    totals: dict[str, float] = {}
     for k in range(nstep + 1):
         step1(model, data)
         row = apply(model, data, k)
@@ -896,6 +907,7 @@ def _run_driving(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress:
             chunk = Chunk(chunk_start, buffer[: j + 1])
             _check_driving_chunk(run, chunk, int(data.warning.number.sum()))
             chunk.columns = driving_columns(run, chunk)
+            add_cumulative_work(run, chunk, totals)
             for recorder in recorders:
                 recorder.record(run, chunk)
             if bar is not None:
@@ -986,17 +998,72 @@ def driving_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
     return columns
 
 
+def driving_step_work(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
+    """Every ledger term's work over each step of ``chunk`` (J, one entry a step; :mod:`mjsusp.driving`).
+
+    Each force is held over its step and works on the velocity at the step's middle, (v_k + v_k+1)/2.
+    """
+    rows, dt = chunk.sensordata, run.spec.dt
+
+    def column(name: str) -> np.ndarray:
+        return rows[:, driving.INDEX[name]]
+
+    def mid(name: str) -> np.ndarray:
+        values = column(name)
+        return 0.5 * (values[:-1] + values[1:])
+
+    def held(name: str) -> np.ndarray:
+        return column(name)[:-1]
+
+    theta = held("theta")
+    work = {
+        "engine": held("drive_torque") * mid("spin_r") * dt,
+        "drag": held("drag_force") * (np.cos(theta) * mid("xdot") + np.sin(theta) * mid("zdot_cg")) * dt,
+    }
+    thetadot_mid = mid("thetadot")
+    for axle, suffix in enumerate("fr"):
+        parameters = run.truck_model.truck.front if axle == 0 else run.truck_model.truck.rear
+        vx, vz = mid(f"hub_vx_{suffix}"), mid(f"hub_vz_{suffix}")
+        c, s = held(f"cos_{suffix}"), held(f"sin_{suffix}")
+        normal_velocity = -s * vx + c * vz  # the hub's velocity along the road normal
+        tangent_velocity = c * vx + s * vz
+        normal, spring = held(f"normal_{suffix}"), held(f"spring_{suffix}")
+        work[f"tire_damper_{suffix}"] = -(normal - spring) * normal_velocity * dt
+        wheel_rate_mid = mid(f"spin_{suffix}") - thetadot_mid
+        traction = held(f"traction_{suffix}")
+        implicit = held(f"spin_damping_{suffix}") * np.diff(column(f"spin_{suffix}"))  # the slip moment's implicit part
+        slip_power = (traction * tangent_velocity - parameters.wheel_radius * traction * wheel_rate_mid
+                      - implicit * mid(f"spin_{suffix}"))
+        work[f"slip_{suffix}"] = -slip_power * dt
+        work[f"rolling_{suffix}"] = -held(f"rolling_torque_{suffix}") * wheel_rate_mid * dt
+        deflection_rate = mid(f"defl_vel_{suffix}")
+        work[f"damper_{suffix}"] = -held(f"damper_force_{suffix}") * deflection_rate * dt
+        actuator = held(f"act_force_{suffix}") * deflection_rate * dt
+        work[f"actuator_{suffix}"] = actuator
+        work[f"actuator_positive_{suffix}"] = np.maximum(actuator, 0.0)
+        work[f"bushing_{suffix}"] = held(f"bushing_force_{suffix}") * deflection_rate * dt
+    return work
+
+
+def add_cumulative_work(run: PreparedRun, chunk: Chunk, totals: dict[str, float]) -> None:
+    """Put ``work_<term>`` columns into ``chunk.columns``: each ledger term's work from the run's start to every
+    snapshot, J (``totals`` carries them from chunk to chunk)."""
+    for name, steps in driving_step_work(run, chunk).items():
+        cumulative = totals.get(name, 0.0) + np.concatenate([[0.0], np.cumsum(steps)])
+        chunk.columns[f"work_{name}"] = cumulative
+        totals[name] = float(cumulative[-1])
+
+
 class DrivingEnergyRecorder:
     """The whole truck's energy ledger (see :mod:`mjsusp.driving`), integrated at every physics step, J.
 
-    Work terms (positive as named): ``engine``, ``actuator_f``/``_r`` (work the actuators do); losses
-    ``drag``, ``rolling_f``/``_r``, ``slip_f``/``_r``, ``damper_f``/``_r``, ``tire_damper_f``/``_r``;
-    ``bushing_f``/``_r`` the work the bushings do (they store, they do not dissipate).
+    Work terms (positive as named, ``DRIVING_WORK``): ``engine``, ``actuator_f``/``_r`` (net work the actuators
+    do), ``actuator_positive_f``/``_r`` (the part of it they deliver), ``bushing_f``/``_r`` (the bushings store,
+    they do not dissipate); losses (``DRIVING_LOSSES``): ``drag``, ``rolling_f``/``_r``, ``slip_f``/``_r``,
+    ``damper_f``/``_r``, ``tire_damper_f``/``_r``. It reads the chunks' ``work_*`` columns.
     """
 
-    WORK = ("engine", "actuator_f", "actuator_r", "bushing_f", "bushing_r")
-    LOSSES = ("drag", "rolling_f", "rolling_r", "slip_f", "slip_r", "damper_f", "damper_r", "tire_damper_f",
-              "tire_damper_r")
+    WORK, LOSSES = DRIVING_WORK, DRIVING_LOSSES
 
     def __init__(self) -> None:
         self.work = dict.fromkeys(self.WORK + self.LOSSES, 0.0)
@@ -1005,49 +1072,16 @@ class DrivingEnergyRecorder:
         self.mechanical_start = self.mechanical_end = 0.0
 
     def record(self, run: PreparedRun, chunk: Chunk) -> None:
-        rows, dt = chunk.sensordata, run.spec.dt
-
-        def column(name: str) -> np.ndarray:
-            return rows[:, driving.INDEX[name]]
-
-        def mid(name: str) -> np.ndarray:
-            values = column(name)
-            return 0.5 * (values[:-1] + values[1:])
-
-        def held(name: str) -> np.ndarray:
-            return column(name)[:-1]
-
-        work = self.work
-        work["engine"] += float(np.dot(held("drive_torque"), mid("spin_r"))) * dt
-        theta = held("theta")
-        work["drag"] += float(np.dot(held("drag_force"), np.cos(theta) * mid("xdot") + np.sin(theta) * mid("zdot_cg"))) * dt
-        thetadot_mid = mid("thetadot")
-        for axle, suffix in enumerate("fr"):
-            parameters = run.truck_model.truck.front if axle == 0 else run.truck_model.truck.rear
-            vx, vz = mid(f"hub_vx_{suffix}"), mid(f"hub_vz_{suffix}")
-            c, s = held(f"cos_{suffix}"), held(f"sin_{suffix}")
-            normal_velocity = -s * vx + c * vz  # the hub's velocity along the road normal
-            tangent_velocity = c * vx + s * vz
-            normal, spring = held(f"normal_{suffix}"), held(f"spring_{suffix}")
-            work[f"tire_damper_{suffix}"] -= float(np.dot(normal - spring, normal_velocity)) * dt
-            spin = column(f"spin_{suffix}")
-            wheel_rate_mid = mid(f"spin_{suffix}") - thetadot_mid
-            traction = held(f"traction_{suffix}")
-            implicit = held(f"spin_damping_{suffix}") * np.diff(spin)  # the implicit part of the slip moment
-            slip_power = (traction * tangent_velocity - parameters.wheel_radius * traction * wheel_rate_mid
-                          - implicit * mid(f"spin_{suffix}"))
-            work[f"slip_{suffix}"] -= float(np.sum(slip_power)) * dt
-            work[f"rolling_{suffix}"] -= float(np.dot(held(f"rolling_torque_{suffix}"), wheel_rate_mid)) * dt
-            deflection_rate = mid(f"defl_vel_{suffix}")
-            work[f"damper_{suffix}"] -= float(np.dot(held(f"damper_force_{suffix}"), deflection_rate)) * dt
-            work[f"actuator_{suffix}"] += float(np.dot(held(f"act_force_{suffix}"), deflection_rate)) * dt
-            work[f"bushing_{suffix}"] += float(np.dot(held(f"bushing_force_{suffix}"), deflection_rate)) * dt
+        rows = chunk.sensordata
+        for name in self.work:
+            self.work[name] = float(chunk.columns[f"work_{name}"][-1])
         stored = self._stored(run, rows)
+        energy = rows[:, driving.INDEX["energy_potential"]] + rows[:, driving.INDEX["energy_kinetic"]]
         if self.stored_start is None:
             self.stored_start = {name: float(values[0]) for name, values in stored.items()}
-            self.mechanical_start = float(column("energy_potential")[0] + column("energy_kinetic")[0])
+            self.mechanical_start = float(energy[0])
         self.stored_end = {name: float(values[-1]) for name, values in stored.items()}
-        self.mechanical_end = float(column("energy_potential")[-1] + column("energy_kinetic")[-1])
+        self.mechanical_end = float(energy[-1])
 
     @staticmethod
     def _stored(run: PreparedRun, rows: np.ndarray) -> dict[str, np.ndarray]:

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from mjsusp.driving import TRACE_EXTRA
-from mjsusp.rollout import TRACE_COLUMNS
+from mjsusp.rollout import DRIVING_TRACE_COLUMNS, TRACE_COLUMNS
 
 
 def write_road(path, x, z):
@@ -19,7 +19,10 @@ def test_simulate_writes_trace_and_summary(cli, tmp_path):
                  "--speed", "20", "--duration", "4", "--seed", "2", "--log-rate", "50", "--out", str(out))
     assert result.returncode == 0, result.stderr
     lines = (out / "trace.csv").read_text().splitlines()
-    assert lines[0].split(",") == list(TRACE_COLUMNS) + list(TRACE_EXTRA)  # DESIGN's columns, then the driving ones
+    header = lines[0].split(",")
+    assert header == list(DRIVING_TRACE_COLUMNS)  # DESIGN's columns, then the driving ones, then work_<term>
+    assert header[: len(TRACE_COLUMNS) + len(TRACE_EXTRA)] == list(TRACE_COLUMNS) + list(TRACE_EXTRA)
+    assert "work_engine" in header
     assert len(lines) == 1 + 201
     summary = json.loads((out / "summary.json").read_text())
     assert summary["controller"] == "ride_quality_half" and summary["seed"] == 2 and summary["road"] == "iso-B"

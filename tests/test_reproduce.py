@@ -1,6 +1,14 @@
+import numpy as np
 import pytest
 
-from mjsusp.experiments import energy_verdicts, gain_set_verdicts, markdown_table, ride_index_crossover, speed_drop_study
+from mjsusp.experiments import (
+    drive_energy_study,
+    energy_verdicts,
+    gain_set_verdicts,
+    markdown_table,
+    ride_index_crossover,
+    speed_drop_study,
+)
 
 
 def test_reproduce_quick_writes_its_report(cli, tmp_path):
@@ -8,10 +16,11 @@ def test_reproduce_quick_writes_its_report(cli, tmp_path):
     assert result.returncode == 0, result.stderr
     report = (tmp_path / "study" / "report.md").read_text()
     for heading in ("3a. Gain-set study", "3b. Ride indices", "3c. Energy with realistic limits", "3d. Figures",
-                    "3e. Forward-speed drop", "Table 6.2", "Errata"):
+                    "3e. Forward-speed drop", "3f. Chapter 7 in the complex model", "Table 6.2", "Errata"):
         assert heading in report
     for name in ("gain_set_study/gain_set_study.csv", "ride_indices.csv", "energy_by_event.csv",
-                 "figures/event_single_bump.png", "speed_drop/speed_drop.csv", "speed_drop/speed_drop.png"):
+                 "figures/event_single_bump.png", "speed_drop/speed_drop.csv", "speed_drop/speed_drop.png",
+                 "drive_energy/drive_energy_by_event.csv", "drive_energy/drive_energy_by_event.png"):
         assert (tmp_path / "study" / name).exists(), name
 
 
@@ -61,3 +70,23 @@ def test_speed_drop_study_rough_against_flat(tmp_path):
         assert all(abs(r["balance_residual"]) < 0.005 for r in table)
     assert by[("passive", "rough", "cruise")]["actuator_positive_J_per_km"] == 0.0
     assert by[("ride_quality_half", "rough", "cruise")]["actuator_positive_J_per_km"] > 0.0
+
+
+def test_drive_energy_by_event_adds_up(tmp_path):
+    table, results = drive_energy_study(tmp_path, controllers=("passive", "ride_quality_half"))
+    assert {r["event"] for r in table} == {"single_bump", "double_bump", "triple_bump", "ramp", "rough"}
+    for row in table:
+        # at cruise the engine's energy is lost, all but the little the truck's speed changes (height, on the ramp)
+        lost = row["drag_J"] + row["rolling_J"] + row["slip_J"] + row["dampers_J"] + row["tire dampers_J"]
+        assert lost > 0
+        if row["event"] != "ramp":
+            assert abs(row["stored_J"]) < 0.05 * row["engine_J"]
+    ramp = {r["controller"]: r for r in table if r["event"] == "ramp"}
+    mass = sum((lambda t: (t.sprung_mass, t.front.unsprung_mass, t.rear.unsprung_mass))(results["passive"].spec.vehicle.loaded(0.0)))
+    assert ramp["passive"]["stored_J"] == pytest.approx(mass * 9.81 * 38.5, rel=0.02)  # the climb
+    rough = {r["controller"]: r for r in table if r["event"] == "rough"}
+    assert rough["passive"]["actuator_positive_J"] == 0.0 < rough["ride_quality_half"]["actuator_positive_J"]
+    for result in results.values():  # the trace's cumulative work ends at the ledger's totals
+        for name in ("engine", "drag", "damper_f", "actuator_positive_r"):
+            assert result.column(f"work_{name}")[-1] == pytest.approx(result.summary["energy"][name], rel=1e-12, abs=1e-9)
+        assert np.all(np.diff(result.column("work_drag")) >= 0) and np.all(np.diff(result.column("work_damper_r")) >= -1e-9)
