@@ -14,6 +14,14 @@ Four comparisons, each a list of :class:`Check` rows (case, quantity, error, bou
 * **LQR cost** — the cost ∫zᵀz dt of an initial-condition response in MuJoCo (accelerations from MuJoCo) against
   x0ᵀ·P·x0, for half-car designs designed at the cargo they carry.
 * **convergence** — the time-domain errors at dt = 2, 1, 0.5 ms, and their observed order.
+* **driving** — the complex model (``nonlinear`` mode) against the ``linear`` mode on a gentle road (ISO B, the
+  truck's own 0.3 % slower speed taken out by comparing at the same distance, every step), heave acceleration
+  NRMSE within 10 %; its whole-truck energy ledger over the custom road within 0.5 % of the energy dissipated;
+  its cruise control within 0.1 m/s of 20 m/s on a flat road. Designs whose closed loop leaves less than
+  ``DRIVING_MIN_PITCH_STIFFNESS`` of static pitch stiffness are not compared: under the drive's own forces
+  they sit on their bushings (see :func:`mjsusp.driving.pitch_stability`); designs that hold the truck up
+  with less than twice the overturning stiffness of Table 1.2's CG height are compared with the CG at the
+  hubs' height, as the linear model has it.
 
 Why the errors are small at 1 ms: see :mod:`mjsusp.controller` (velocities at the middle of the step).
 """
@@ -32,9 +40,10 @@ import scipy.signal
 
 from mjsusp.controller import closed_loop_transition
 from mjsusp.designs import ControllerDesign, load_design
+from mjsusp.driving import pitch_stability
 from mjsusp.linear import half_car
 from mjsusp.lqr import design_gains
-from mjsusp.road import Road
+from mjsusp.road import Road, make_road
 from mjsusp.rollout import RunResult, RunSpec, prepare, simulate
 from mjsusp.vehicle import GRAVITY, Vehicle
 
@@ -317,6 +326,61 @@ HALF_CAR_COSTS = ("ride_quality", "ride_quality_pitch", "road_holding", "heavily
 Job = Callable[[Path | None], list[Check]]  # called with the folder for plots (or None)
 
 
+DRIVING_NRMSE_BOUND = 0.10  # heave acceleration, complex model against the linear mode
+DRIVING_LEDGER_BOUND = 0.005  # energy ledger residual, fraction of the energy dissipated
+CRUISE_BOUND = 0.1 / 20.0  # |v − 20 m/s| after 5 s, as a fraction of 20 m/s
+DRIVING_MIN_PITCH_STIFFNESS = 50e3  # N m/rad
+
+
+def driving_geometry(controller: str, cargo: float) -> float | None:
+    """The CG height above the hubs (m) at which ``controller`` is compared in the complex model, or None."""
+    truck = Vehicle().loaded(cargo)
+    stability = pitch_stability(truck, load_design(controller).feedback_gain(truck))
+    if stability["pitch_stiffness"] < DRIVING_MIN_PITCH_STIFFNESS:
+        return None
+    return truck.vehicle.body.cg_above_hubs if stability["pitch_stiffness"] >= 2 * stability["overturning_stiffness"] else 0.0
+
+
+def driving_agreement(controller: str, cargo: float, duration: float = 20.0) -> list[Check]:
+    """Heave (bounded) and pitch (reported) acceleration NRMSE of the complex model against the linear mode."""
+    height = driving_geometry(controller, cargo)
+    if height is None:
+        return []
+    vehicle = dataclasses.replace(Vehicle(), body=dataclasses.replace(Vehicle().body, cg_above_hubs=height))
+    road = make_road("iso-B", 20.0 * duration * 1.5, 0)
+    runs = {mode: simulate(RunSpec(controller=controller, cargo=cargo, road=road, duration=duration, mode=mode,
+                                   vehicle=vehicle, log_rate=1000.0), progress=False) for mode in ("linear", "nonlinear")}
+    case = f"{controller} {cargo:g} kg CG {height:g} m above hubs iso-B"
+    checks = []
+    for quantity, bound in (("zddot_cg", DRIVING_NRMSE_BOUND), ("thetaddot", math.inf)):
+        x_linear, linear = runs["linear"].column("x"), runs["linear"].column(quantity)
+        x_driving, values = runs["nonlinear"].column("x"), runs["nonlinear"].column(quantity)
+        keep = (x_linear > 20.0) & (x_linear < x_driving[-1])
+        checks.append(Check("driving", case, f"{quantity} NRMSE", nrmse(np.interp(x_linear[keep], x_driving, values),
+                                                                       linear[keep]), bound))
+    return checks
+
+
+def driving_ledger(controller: str, cargo: float, duration: float = 125.0) -> list[Check]:
+    """The complex model's whole-truck energy ledger over the custom road: its residual."""
+    result = simulate(RunSpec(controller=controller, cargo=cargo, road="custom", duration=duration,
+                              mode="nonlinear"), progress=False)
+    energy = result.summary["energy"]
+    return [Check("driving", f"{controller} {cargo:g} kg custom road {duration:g} s", "energy ledger residual",
+                  energy["balance_residual"], DRIVING_LEDGER_BOUND, energy["stored_change"],
+                  energy["supplied"] - energy["dissipated"])]
+
+
+def cruise_hold(cargo: float, duration: float = 30.0) -> list[Check]:
+    """The cruise controller on a flat road: the largest |v − 20 m/s| after 5 s, as a fraction of 20 m/s."""
+    result = simulate(RunSpec(controller="passive", cargo=cargo, road="flat", duration=duration, mode="nonlinear"),
+                      progress=False)
+    speed = result.column("speed")[result.column("t") > 5.0]
+    worst = float(np.max(np.abs(speed - 20.0)))
+    return [Check("driving", f"passive {cargo:g} kg flat road", "cruise speed error", worst / 20.0, CRUISE_BOUND,
+                  float(np.mean(speed)), 20.0)]
+
+
 def _time_job(case: Case) -> tuple[str, Job]:
     return case.name, lambda plots: time_domain(case, plots)
 
@@ -334,6 +398,7 @@ def suite(quick: bool) -> list[tuple[str, Job]]:
         jobs += [_job("static sag", lambda: static_sag(9000.0)), _job("LQR cost", lambda: lqr_cost("ride_quality", 9000.0))]
         jobs.append(_job("convergence", lambda: convergence(Case("ride_quality_half", 9000.0, "iso-C", duration=5.0),
                                                              (0.002, 0.001))))
+        jobs.append(_job("driving", lambda: driving_agreement("passive", 9000.0, duration=10.0)))
         return jobs
     jobs = []
     for controller in CONTROLLERS:
@@ -348,6 +413,11 @@ def suite(quick: bool) -> list[tuple[str, Job]]:
         case = Case(controller, 9000.0, "iso-C", duration=20.0)
         steps = CONVERGENCE_DT.get(controller, (0.002, 0.001, 0.0005))
         jobs.append(_job(f"convergence {controller}", lambda case=case, steps=steps: convergence(case, steps)))
+    for controller in CONTROLLERS:
+        jobs += [_job(f"driving {controller} {m:g}", lambda c=controller, m=m: driving_agreement(c, m)) for m in CARGOS]
+    jobs += [_job("driving ledger passive", lambda: driving_ledger("passive", 0.0)),
+             _job("driving ledger ride_quality_half", lambda: driving_ledger("ride_quality_half", 18000.0))]
+    jobs += [_job(f"cruise {m:g}", lambda m=m: cruise_hold(m)) for m in (0.0, 18000.0)]
     return jobs
 
 
