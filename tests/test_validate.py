@@ -12,7 +12,7 @@ def test_validate_quick_meets_every_bound(cli, tmp_path):
     assert result.returncode == 0, result.stdout[-2000:] + result.stderr
     checks = json.loads(result.stdout)
     kinds = {c["kind"] for c in checks}
-    assert kinds == {"time", "modes", "static", "cost", "convergence"}
+    assert kinds == {"time", "modes", "static", "cost", "convergence", "driving"}
     assert all(c["passed"] for c in checks)
     heave = [c for c in checks if c["kind"] == "time" and c["quantity"] == "zddot_cg"]
     assert len(heave) == 3 and max(c["error"] for c in heave) <= 0.03
@@ -45,3 +45,13 @@ def test_mujoco_modes_are_the_linear_models(controller):
 def test_a_wrong_truck_is_caught():
     """Modes of the truck at 18 t against the linear model at 0 kg: the comparison must see the difference."""
     assert np.min(np.abs(mujoco_modes("passive", 18000.0)[:, None] - linear_modes("passive", 0.0)), axis=0).max() > 0.1
+
+
+def test_driving_checks_leave_out_designs_that_sit_on_their_bushings():
+    from mjsusp.validate import cruise_hold, driving_agreement, driving_geometry
+
+    assert driving_geometry("passive", 9000.0) == 0.6
+    assert driving_geometry("ride_quality_half", 9000.0) == 0.0  # 100 kN m/rad < 2 × 96 kN m/rad overturning
+    assert driving_geometry("ride_quality_quarter", 9000.0) is None and driving_agreement("ride_quality_quarter", 0.0) == []
+    (check,) = cruise_hold(0.0, duration=8.0)
+    assert check.passed and check.mujoco == pytest.approx(20.0, abs=0.1)
