@@ -317,3 +317,9 @@ def test_sines_road_has_its_wavelengths():
     for wavelength, _ in SINES:
         assert np.min(np.abs(np.asarray(peaks) - 1.0 / wavelength)) < 0.01
     assert np.std(road.z) == pytest.approx(np.sqrt(sum(a**2 / 2 for _, a in SINES)), rel=0.05)
+
+
+def test_flat_road_is_level_and_long_enough():
+    road = make_road("flat", 123.4)
+    assert road.name == "flat" and road.length >= 123.4 and np.all(road.z == 0.0)
+    assert "flat" in roads.ROAD_SPECS
