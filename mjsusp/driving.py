@@ -377,13 +377,14 @@ class DrivingTruck:
             )
             rolling = rolling_resistance(normal, vehicle)
             rolling_torque = -rolling * radius * max(-1.0, min(1.0, radius * wheel_rate / speed_min))
-            row = xfrc[axle["body"]]
-            row[0] = -normal * s + traction * c
-            row[1] = 0.0
-            row[2] = normal * c + traction * s
-            row[3] = 0.0
-            row[4] = -radius * traction + rolling_torque
-            row[5] = 0.0
+            # on the wheel at its hub (world frame): N along n and F along t, and the moment of F at the contact
+            wrench = xfrc[axle["body"]]
+            wrench[0] = -normal * s + traction * c
+            wrench[1] = 0.0
+            wrench[2] = normal * c + traction * s
+            wrench[3] = 0.0
+            wrench[4] = -radius * traction + rolling_torque
+            wrench[5] = 0.0
             # where the slip force is too stiff for an explicit step, its dependence on the spin is implicit:
             # damping r²·∂F/∂v_slip, the damping force at the step's start given back
             qfrc[axle["spin"]] -= float(qfrc_damper[axle["spin"]])
