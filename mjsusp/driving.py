@@ -269,7 +269,8 @@ class DrivingTruck:
         self.road_gain = law.gain[:, [2, 6]]  # −G·x's road terms: +G[:, 2]·(z_rf + rest) + G[:, 6]·(z_rr + rest)
         self.suspension_actuators = law.actuators
         self.gear = 0
-        self.demand = 0.0
+        self.shift_demand = 0.0  # the torque asked, N m, low-passed for the shift logic
+        self.demand_filter = min(1.0, dt / vehicle.driveline.demand_time_constant)
         self.shift_steps = int(round(vehicle.driveline.shift_interval / dt))
         self.last_shift = -self.shift_steps  # free to shift from the first step
         self.previous_speed = command.set_speed
@@ -406,7 +407,7 @@ class DrivingTruck:
         command = self.command
         rear_spin = float(qvel[self.axles[1]["spin"]])
         if step - self.last_shift >= self.shift_steps:
-            gear = shifted_gear(vehicle, self.gear, rear_spin, self.demand)
+            gear = shifted_gear(vehicle, self.gear, rear_spin, self.shift_demand)
             if gear != self.gear:
                 self.gear, self.last_shift = gear, step
         ratio = vehicle.driveline.gear_ratios[self.gear] * vehicle.driveline.final_drive
@@ -421,7 +422,7 @@ class DrivingTruck:
             error_rate = -(speed - self.previous_speed) / dt
             demand = max(vehicle.cruise.proportional_gain * error + vehicle.cruise.derivative_gain * error_rate, 0.0)
         engine_torque = min(demand, ceiling)
-        self.demand = demand
+        self.shift_demand += (demand - self.shift_demand) * self.demand_filter
         self.previous_speed = speed
         wheel_torque = engine_torque * ratio
         ctrl[self.tm.drive_torque] = wheel_torque

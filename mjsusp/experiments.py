@@ -414,7 +414,8 @@ def drive_energy_study(
 ) -> tuple[list[dict[str, Any]], dict[str, RunResult]]:
     """Where the engine's energy goes in each event of the custom road, passive against active (complex model).
 
-    Each controller drives the whole custom road under cruise control at 20 m/s. An event's window runs from
+    Each controller drives the whole custom road under cruise control at 20 m/s (and, for the speed figure
+    ``custom_road_speed.png``, the passive truck with ``LOADED_CARGO``: the 7 % ramp slows it). An event's window runs from
     the front wheel reaching its start to the rear wheel passing ``EVENT_SETTLE_DISTANCE`` m beyond its end;
     its energies are differences of the trace's ``work_*`` columns (integrated at every physics step). The
     actuators' positive work is counted as drawn from the engine, with nothing regenerated (Table 7.1).
@@ -454,7 +455,43 @@ def drive_energy_study(
     out.mkdir(parents=True, exist_ok=True)
     write_results(table, out / "drive_energy_by_event.csv")
     drive_energy_figure(table, out / "drive_energy_by_event.png")
+    loaded = simulate(dataclasses.replace(specs[0], controller="passive", cargo=LOADED_CARGO), progress)
+    speed_figure({**{f"{c}, {cargo:g} kg": r for c, r in results.items()}, f"passive, {LOADED_CARGO:g} kg": loaded},
+                 out / "custom_road_speed.png")
     return table, results
+
+
+LOADED_CARGO = 18000.0  # kg, the loaded truck the speed figure adds
+
+
+def speed_figure(results: dict[str, RunResult], path: Path) -> Path:
+    """Speed and gear against distance on the custom road, the events shaded: the climb and its recovery."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, (speeds, gears) = plt.subplots(2, 1, figsize=(11, 5.5), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    for label, result in results.items():
+        _, rear = _wheel_positions(result)
+        speeds.plot(rear, result.column("speed"), lw=1.2, label=label)
+        gears.step(rear, result.column("gear"), lw=1.0, where="post")
+    for name, (start, end) in custom_events().items():
+        for axis in (speeds, gears):
+            axis.axvspan(start, end, color="0.9", zorder=0)
+        narrow = end - start < 100.0  # the bumps: labels upright beside them
+        speeds.text(end + 5.0 if narrow else 0.5 * (start + end), 0.02, name.replace("_", " "),
+                    transform=speeds.get_xaxis_transform(), ha="left" if narrow else "center", va="bottom",
+                    rotation=90 if narrow else 0, fontsize=7)
+    speeds.set_ylabel("forward speed (m/s)")
+    speeds.legend(fontsize=8, loc="lower left")
+    gears.set_ylabel("gear")
+    gears.set_xlabel("rear wheel's position on the custom road (m)")
+    figure.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=90)
+    plt.close(figure)
+    return path
 
 
 def _wheel_positions(result: RunResult) -> tuple[np.ndarray, np.ndarray]:

@@ -187,6 +187,10 @@ def _drive_energy_section(table: list[dict[str, Any]], out: Path) -> str:
         "",
         f"![engine energy by event]({(out / 'drive_energy' / 'drive_energy_by_event.png').relative_to(out)})",
         "",
+        "Speed and gear along the road (the loaded passive truck added: the ramp is what slows it):",
+        "",
+        f"![speed along the custom road]({(out / 'drive_energy' / 'custom_road_speed.png').relative_to(out)})",
+        "",
         "* Engine and actuators over the five events: "
         + ", ".join(f"{c} {totals[c] / 1e6:.3f} MJ" for c in controllers) + ".",
         *[f"* {c} spends less than the passive truck in: {', '.join(saving[c]) if saving[c] else 'no event'}."

@@ -133,7 +133,9 @@ class DrivelineParameters:
     carries (3.49 … 0.65) with a 4.33 final drive: 1301 rpm in sixth at 20 m/s. It shifts one gear at a
     time, instantly, at most once every ``shift_interval`` s: up above ``upshift_speed`` or, under light load,
     when the next gear keeps the engine above ``light_load_share`` headroom (``mjsusp.driving.shifted_gear``);
-    down below ``downshift_speed`` or when the engine cannot give the torque asked (kick-down). The
+    down below ``downshift_speed`` or when the engine cannot give the torque asked (kick-down). The shift logic
+    sees the torque asked through a first-order low-pass of ``demand_time_constant`` s, so that the cruise
+    controller's short answers to a bump do not shift gears. The
     driveline's inertia and losses are not modelled: the engine's work is the work done on the wheels.
     """
 
@@ -143,6 +145,7 @@ class DrivelineParameters:
     downshift_speed: float = 1100.0  # rpm
     light_load_share: float = 0.7  # upshift early when the torque asked is below this share of the next gear's
     shift_interval: float = 1.0  # s
+    demand_time_constant: float = 1.0  # s, low-pass of the torque asked that the shift logic sees
 
     def __post_init__(self) -> None:
         if not self.gear_ratios:

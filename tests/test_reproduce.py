@@ -20,7 +20,8 @@ def test_reproduce_quick_writes_its_report(cli, tmp_path):
         assert heading in report
     for name in ("gain_set_study/gain_set_study.csv", "ride_indices.csv", "energy_by_event.csv",
                  "figures/event_single_bump.png", "speed_drop/speed_drop.csv", "speed_drop/speed_drop.png",
-                 "drive_energy/drive_energy_by_event.csv", "drive_energy/drive_energy_by_event.png"):
+                 "drive_energy/drive_energy_by_event.csv", "drive_energy/drive_energy_by_event.png",
+                 "drive_energy/custom_road_speed.png"):
         assert (tmp_path / "study" / name).exists(), name
 
 
