@@ -131,12 +131,13 @@ class DrivelineParameters:
 
     The thesis gives no ratios. The defaults are a six-speed automatic of the kind the International 4700
     carries (3.49 … 0.65) with a 4.33 final drive: 1301 rpm in sixth at 20 m/s. It shifts one gear at a
-    time, instantly, at most once every ``shift_interval`` s: up above ``upshift_speed`` or, under light load,
-    when the next gear keeps the engine above ``light_load_share`` headroom (``mjsusp.driving.shifted_gear``);
-    down below ``downshift_speed`` or when the engine cannot give the torque asked (kick-down). The shift logic
-    sees the torque asked through a first-order low-pass of ``demand_time_constant`` s, so that the cruise
-    controller's short answers to a bump do not shift gears. The
-    driveline's inertia and losses are not modelled: the engine's work is the work done on the wheels.
+    time, instantly, at most once every ``shift_interval`` s (``mjsusp.driving.shifted_gear``): up above
+    ``upshift_speed``, or early when the next gear stays above ``downshift_speed`` and gives the torque asked
+    with at most ``light_load_share`` of its full-load torque; down below ``downshift_speed``, or when the
+    engine cannot give the torque asked (kick-down). The shift logic sees the torque asked through a
+    first-order low-pass of ``demand_time_constant`` s, so that the cruise controller's short answers to a
+    bump do not shift gears. The driveline's inertia and losses are not modelled: the engine's work is the
+    work done on the wheels.
     """
 
     gear_ratios: tuple[float, ...] = (3.49, 1.86, 1.41, 1.0, 0.75, 0.65)
