@@ -276,6 +276,8 @@ class DrivingTruck:
         self.previous_speed = command.set_speed
         self.previous_hub_velocity = [(0.0, 0.0), (0.0, 0.0)]
         self.previous_sensors = np.zeros(model.nsensordata)
+        self.acceleration_columns = (INDEX["xddot"], INDEX["zddot_cg"], INDEX["thetaddot"])
+        self.act_force_columns = (INDEX["act_force_f"], INDEX["act_force_r"])
         self._term = np.zeros(model.nu)
 
     def road(self, x: float) -> tuple[float, float]:
@@ -307,7 +309,7 @@ class DrivingTruck:
     def apply(self, model: mujoco.MjModel, data: mujoco.MjData, step: int) -> list[float]:
         """Compute and apply every force of step ``step`` (after ``mj_step1``); return the step's record row.
 
-        The row's accelerations are filled in by the caller after ``mj_step2``.
+        The row's accelerations and applied actuator forces are filled in by :meth:`fill_after_step`.
         """
         vehicle, dt = self.vehicle, self.dt
         tire = vehicle.tire
@@ -436,14 +438,11 @@ class DrivingTruck:
             row.extend(values)
         return row
 
-
-def fill_after_step(row: list[float], data: mujoco.MjData, truck: DrivingTruck) -> None:
-    """The step's accelerations and the actuator forces MuJoCo applied (after its force limits), in ``row``."""
-    qacc = data.qacc
-    row[6] = float(qacc[truck.drive.qvel])
-    row[7] = float(qacc[truck.heave.qvel])
-    row[8] = float(qacc[truck.pitch.qvel])
-    width = len(AXLE_ROW)
-    act = AXLE_ROW.index("act_force")
-    for i, axle in enumerate(truck.axles):
-        row[len(ROW) + i * width + act] = float(data.actuator_force[axle["actuator"]])
+    def fill_after_step(self, row: list[float], data: mujoco.MjData) -> None:
+        """The step's accelerations and the actuator forces MuJoCo applied (after its force limits), in ``row``."""
+        qacc = data.qacc
+        row[self.acceleration_columns[0]] = float(qacc[self.drive.qvel])
+        row[self.acceleration_columns[1]] = float(qacc[self.heave.qvel])
+        row[self.acceleration_columns[2]] = float(qacc[self.pitch.qvel])
+        for column, axle in zip(self.act_force_columns, self.axles):
+            row[column] = float(data.actuator_force[axle["actuator"]])

@@ -63,7 +63,7 @@ from mjsusp.designs import ControllerDesign, load_design
 from mjsusp.errors import SimulationDiverged
 from mjsusp.mjcf import TruckModel, hub_rest_height
 from mjsusp.road import Road, make_road
-from mjsusp.vehicle import Vehicle
+from mjsusp.vehicle import LoadedTruck, Vehicle
 
 MODES = ("linear", "limited", "nonlinear")
 DRIVING_ROAD_SLACK = 1.25  # a driving run's generated road: this times speed × duration (its speed may rise)
@@ -298,52 +298,79 @@ class ChunkRecorder(Protocol):
         """Take one chunk (its ``columns`` are filled in)."""
 
 
+def trace_columns(
+    truck: LoadedTruck, body: dict[str, np.ndarray], axles: dict[str, dict[str, np.ndarray]]
+) -> dict[str, np.ndarray]:
+    """DESIGN's trace columns from a rollout's raw quantities at every snapshot (both kinds of rollout).
+
+    Parameters
+    ----------
+    body : dict
+        ``t, x, z_cg, theta, zdot_cg, thetadot, zddot_cg, thetaddot`` (s, m, rad, m/s, rad/s, m/s², rad/s²).
+    axles : dict
+        For ``"f"`` and ``"r"``: ``z_u`` (hub height about rest, m), ``zdot_u``, ``z_r`` (road under the wheel),
+        ``defl``, ``defl_vel`` (suspension), ``tire_force`` and ``act_force`` (N).
+    """
+    theta, thetadot, thetaddot, zddot_cg = body["theta"], body["thetadot"], body["thetaddot"], body["zddot_cg"]
+    # a point of the chassis at x from the CG: z = z_cg + x·sin θ
+    rotational = np.cos(theta) * thetaddot - np.sin(theta) * thetadot**2
+    columns = dict(body)
+    columns["zddot_sf"] = zddot_cg + truck.cg_to_front * rotational
+    columns["zddot_sr"] = zddot_cg - truck.cg_to_rear * rotational
+    for suffix, parameters in (("f", truck.front), ("r", truck.rear)):
+        axle = axles[suffix]
+        velocity, force = axle["defl_vel"], axle["act_force"]
+        columns.update({
+            f"z_u{suffix}": axle["z_u"],
+            f"zdot_u{suffix}": axle["zdot_u"],
+            f"z_r{suffix}": axle["z_r"],
+            f"susp_defl_{suffix}": axle["defl"],
+            f"susp_vel_{suffix}": velocity,
+            f"tire_defl_{suffix}": axle["z_u"] - axle["z_r"],
+            f"tire_force_{suffix}": axle["tire_force"],
+            f"act_force_{suffix}": force,
+            f"act_power_{suffix}": force * velocity,
+            f"damper_power_{suffix}": parameters.suspension_damping * velocity**2,
+        })
+    return columns
+
+
 def snapshot_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
     """The trace's quantities (DESIGN's fixed columns) at every snapshot of ``chunk``."""
     tm, spec = run.truck_model, run.spec
-    truck = tm.truck
     s = chunk.sensordata
-    n = s.shape[0]
-    index = np.arange(chunk.start, chunk.start + n)
+    index = np.arange(chunk.start, chunk.start + s.shape[0])
 
     def sensor(name: str, component: int = 0) -> np.ndarray:
         return s[:, tm.sensors[name].start + component].copy()  # the buffer is reused by the next chunk
 
-    rest = hub_rest_height(truck)
-    theta, thetadot = sensor("pitch_pos"), sensor("pitch_vel")
-    # frame accelerations of the CG in the world frame (framelinacc carries −gravity; pitch turns about −y)
-    zddot_cg = sensor("chassis_linacc", 2) + tm.model.opt.gravity[2]
-    thetaddot = -sensor("chassis_angacc", 1)
-    # a point of the chassis at x from the CG: z = z_cg + x·sin θ
-    rotational = np.cos(theta) * thetaddot - np.sin(theta) * thetadot**2
-    z_r = run.road_start[index]
-    columns = {
+    rest = hub_rest_height(tm.truck)
+    body = {
         "t": index * spec.dt,
         "x": sensor("drive_pos"),
         "z_cg": sensor("heave_pos"),
-        "theta": theta,
+        "theta": sensor("pitch_pos"),
         "zdot_cg": sensor("heave_vel"),
-        "thetadot": thetadot,
-        "zddot_cg": zddot_cg,
-        "thetaddot": thetaddot,
-        "zddot_sf": zddot_cg + truck.cg_to_front * rotational,
-        "zddot_sr": zddot_cg - truck.cg_to_rear * rotational,
+        "thetadot": sensor("pitch_vel"),
+        # frame accelerations of the CG in the world frame (framelinacc carries −gravity; pitch turns about −y)
+        "zddot_cg": sensor("chassis_linacc", 2) + tm.model.opt.gravity[2],
+        "thetaddot": -sensor("chassis_angacc", 1),
     }
+    z_r = run.road_start[index]
+    axles = {
+        suffix: {
+            "z_u": sensor(f"wheel_{axle}_pos", 2) - rest,
+            "zdot_u": sensor(f"wheel_{axle}_linvel", 2),
+            "z_r": z_r[:, i],
+            "defl": sensor(f"suspension_{axle}_pos"),
+            "defl_vel": sensor(f"suspension_{axle}_vel"),
+            "tire_force": sensor(f"tire_{axle}_force"),
+            "act_force": sensor(f"actuator_{axle}_force"),
+        }
+        for i, (axle, suffix) in enumerate((("front", "f"), ("rear", "r")))
+    }
+    columns = trace_columns(tm.truck, body, axles)
     for axle, suffix in (("front", "f"), ("rear", "r")):
-        parameters = getattr(truck, axle)
-        z_u = sensor(f"wheel_{axle}_pos", 2) - rest
-        velocity = sensor(f"suspension_{axle}_vel")
-        force = sensor(f"actuator_{axle}_force")
-        columns[f"z_u{suffix}"] = z_u
-        columns[f"zdot_u{suffix}"] = sensor(f"wheel_{axle}_linvel", 2)
-        columns[f"z_r{suffix}"] = z_r[:, 0 if axle == "front" else 1]
-        columns[f"susp_defl_{suffix}"] = sensor(f"suspension_{axle}_pos")
-        columns[f"susp_vel_{suffix}"] = velocity
-        columns[f"tire_defl_{suffix}"] = z_u - columns[f"z_r{suffix}"]
-        columns[f"tire_force_{suffix}"] = sensor(f"tire_{axle}_force")
-        columns[f"act_force_{suffix}"] = force
-        columns[f"act_power_{suffix}"] = force * velocity
-        columns[f"damper_power_{suffix}"] = parameters.suspension_damping * velocity**2
         columns[f"damper_force_{suffix}"] = sensor(f"damper_{axle}_force")  # not a trace column: the ledger's
     return columns
 
@@ -511,10 +538,17 @@ def _check_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:
         if bad.any():
             row = int(np.argmax(bad))
             value = values[row]
-            raise SimulationDiverged(
-                f"simulation diverged at t = {(chunk.start + row) * dt:.4f} s: {name} = "
-                f"{value[0] if value.size == 1 else value.tolist()!s} (dt {dt:g} s; try a smaller --dt)"
-            )
+            _diverged((chunk.start + row) * dt, name, value[0] if value.size == 1 else value.tolist(), dt)
+    _check_warnings(chunk, dt, warnings)
+
+
+def _diverged(t: float, name: str, value: object, dt: float) -> None:
+    """Raise SimulationDiverged for ``name`` = ``value`` at time ``t`` s."""
+    raise SimulationDiverged(f"simulation diverged at t = {t:.4f} s: {name} = {value!s} (dt {dt:g} s; try a smaller --dt)")
+
+
+def _check_warnings(chunk: Chunk, dt: float, warnings: int) -> None:
+    """Raise SimulationDiverged if MuJoCo raised ``warnings`` over ``chunk``."""
     if warnings:
         raise SimulationDiverged(
             f"simulation diverged before t = {(chunk.start + chunk.sensordata.shape[0] - 1) * dt:.4f} s: "
@@ -890,7 +924,7 @@ def _run_driving(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress:
     truck.start(data, spec.speed)
     nstep = spec.nstep
     buffer = np.empty((CHUNK_STEPS + 1, len(driving.COLUMNS)))
-    step1, step2, apply, fill = mujoco.mj_step1, mujoco.mj_step2, truck.apply, driving.fill_after_step
+    step1, step2, apply, fill = mujoco.mj_step1, mujoco.mj_step2, truck.apply, truck.fill_after_step
     bar = _progress(nstep, progress)
     chunk_start, j = 0, 0
     totals: dict[str, float] = {}
@@ -898,7 +932,7 @@ def _run_driving(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress:
         step1(model, data)
         row = apply(model, data, k)
         step2(model, data)
-        fill(row, data, truck)
+        fill(row, data)
         buffer[j] = row
         if k == 0:
             j = 1
@@ -924,77 +958,56 @@ def _check_driving_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:
     """Raise SimulationDiverged naming the first bad quantity and its time (or the truck leaving the road)."""
     rows, dt = chunk.sensordata, run.spec.dt
     index = driving.INDEX
-    road = run.truck_model
-    checks = {
-        "row": ~np.isfinite(rows).all(axis=1),
-        "susp_defl_f": np.abs(rows[:, index["defl_f"]]) > MAX_DEFLECTION,
-        "susp_defl_r": np.abs(rows[:, index["defl_r"]]) > MAX_DEFLECTION,
-        "front wheel past the road's end": rows[:, index["hub_x_f"]] > road.road_x[-1],
-    }
-    for name, bad in checks.items():
+    finite = np.isfinite(rows)
+    if not finite.all():
+        row = int(np.argmax(~finite.all(axis=1)))
+        name = driving.COLUMNS[int(np.argmax(~finite[row]))]
+        _diverged((chunk.start + row) * dt, name, rows[row, index[name]], dt)
+    for suffix in "fr":
+        deflection = rows[:, index[f"defl_{suffix}"]]
+        bad = np.abs(deflection) > MAX_DEFLECTION
         if bad.any():
             row = int(np.argmax(bad))
-            t = (chunk.start + row) * dt
-            if name.startswith("front wheel"):
-                raise SimulationDiverged(
-                    f"the truck reached the end of road {road.road.name} ({road.road_x[-1]:g} m) at t = {t:.4f} s: "
-                    "use a longer road or a shorter duration"
-                )
-            if name == "row":
-                bad_columns = [c for c, v in zip(driving.COLUMNS, rows[row]) if not math.isfinite(v)]
-                name, value = bad_columns[0], rows[row, index[bad_columns[0]]]
-            else:
-                value = rows[row, index[name.removeprefix("susp_")]]
-            raise SimulationDiverged(f"simulation diverged at t = {t:.4f} s: {name} = {value} (dt {dt:g} s; try a smaller --dt)")
-    if warnings:
+            _diverged((chunk.start + row) * dt, f"susp_defl_{suffix}", deflection[row], dt)
+    road_x = run.truck_model.road_x
+    beyond = rows[:, index["hub_x_f"]] > road_x[-1]
+    if beyond.any():
         raise SimulationDiverged(
-            f"simulation diverged before t = {(chunk.start + rows.shape[0] - 1) * dt:.4f} s: MuJoCo raised "
-            f"{warnings} warning(s) (unstable accelerations; try a smaller --dt)"
+            f"the truck reached the end of road {run.truck_model.road.name} ({road_x[-1]:g} m) at "
+            f"t = {(chunk.start + int(np.argmax(beyond))) * dt:.4f} s: use a longer road or a shorter duration"
         )
+    _check_warnings(chunk, dt, warnings)
 
 
 def driving_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
     """The trace's quantities (DESIGN's columns and ``driving.TRACE_EXTRA``) and the ledger's, at every row."""
     rows = chunk.sensordata
-    truck = run.truck_model.truck
 
     def column(name: str) -> np.ndarray:
         return rows[:, driving.INDEX[name]].copy()
 
-    theta, thetadot, thetaddot = column("theta"), column("thetadot"), column("thetaddot")
-    zddot_cg = column("zddot_cg")
-    rotational = np.cos(theta) * thetaddot - np.sin(theta) * thetadot**2
-    rest = hub_rest_height(truck)
-    columns = {
-        "t": np.arange(chunk.start, chunk.start + rows.shape[0]) * run.spec.dt,
-        "x": column("x"), "z_cg": column("z_cg"), "theta": theta, "zdot_cg": column("zdot_cg"),
-        "thetadot": thetadot, "zddot_cg": zddot_cg, "thetaddot": thetaddot,
-        "zddot_sf": zddot_cg + truck.cg_to_front * rotational,
-        "zddot_sr": zddot_cg - truck.cg_to_rear * rotational,
+    rest = hub_rest_height(run.truck_model.truck)
+    body = {"t": np.arange(chunk.start, chunk.start + rows.shape[0]) * run.spec.dt}
+    body.update({name: column(name) for name in ("x", "z_cg", "theta", "zdot_cg", "thetadot", "zddot_cg", "thetaddot")})
+    axles = {
+        suffix: {
+            "z_u": column(f"hub_z_{suffix}") - rest,
+            "zdot_u": column(f"hub_vz_{suffix}"),
+            "z_r": column(f"z_road_{suffix}"),
+            "defl": column(f"defl_{suffix}"),
+            "defl_vel": column(f"defl_vel_{suffix}"),
+            "tire_force": column(f"normal_{suffix}"),
+            "act_force": column(f"act_force_{suffix}"),
+        }
+        for suffix in "fr"
     }
+    columns = trace_columns(run.truck_model.truck, body, axles)
     for name in ("speed", "engine_torque", "engine_speed", "gear", "drive_torque", "drag_force", "xdot",
                  "energy_potential", "energy_kinetic"):
         columns[name] = column(name)
-    for axle, suffix in (("front", "f"), ("rear", "r")):
-        parameters = getattr(truck, axle)
-        z_u = column(f"hub_z_{suffix}") - rest
-        velocity = column(f"defl_vel_{suffix}")
-        force = column(f"act_force_{suffix}")
-        columns.update({
-            f"z_u{suffix}": z_u,
-            f"zdot_u{suffix}": column(f"hub_vz_{suffix}"),
-            f"z_r{suffix}": column(f"z_road_{suffix}"),
-            f"susp_defl_{suffix}": column(f"defl_{suffix}"),
-            f"susp_vel_{suffix}": velocity,
-            f"tire_defl_{suffix}": z_u - column(f"z_road_{suffix}"),
-            f"tire_force_{suffix}": column(f"normal_{suffix}"),
-            f"act_force_{suffix}": force,
-            f"act_power_{suffix}": force * velocity,
-            f"damper_power_{suffix}": parameters.suspension_damping * velocity**2,
-            f"traction_{suffix}": column(f"traction_{suffix}"),
-            f"slip_{suffix}": column(f"slip_{suffix}"),
-            f"bushing_force_{suffix}": column(f"bushing_force_{suffix}"),
-        })
+    for suffix in "fr":
+        for name in ("traction", "slip", "bushing_force"):
+            columns[f"{name}_{suffix}"] = column(f"{name}_{suffix}")
     return columns
 
 
