@@ -262,11 +262,7 @@ FIGURE_QUANTITIES = (
 
 def event_figures(results: dict[str, RunResult], out: Path, active: str = "half limited") -> list[Path]:
     """One PNG per custom-road event: passive against ``active``, the thesis's kind of figure."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     passive, other = results["passive"], results[active]
     t = passive.column("t")
     paths = []
@@ -283,11 +279,7 @@ def event_figures(results: dict[str, RunResult], out: Path, active: str = "half 
             axis.set_xlabel("t (s)")
         figure.suptitle(f"custom road, {event.replace('_', ' ')}: passive against active ride quality")
         figure.tight_layout()
-        path = out / f"event_{event}.png"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        figure.savefig(path, dpi=80)
-        plt.close(figure)
-        paths.append(path)
+        paths.append(_save(figure, out / f"event_{event}.png", dpi=80))
     return paths
 
 
@@ -329,7 +321,7 @@ def speed_drop_study(
     for (controller, surface, drive), result in results.items():
         energy, driving_summary = result.summary["energy"], result.summary["driving"]
         kilometres = driving_summary["distance"] / 1000.0
-        positive = sum(metrics.actuator_energy(result.column(f"act_power_{a}"), result.column("t"))[0] for a in "fr")
+        positive = energy["actuator_positive_f"] + energy["actuator_positive_r"]
         table.append({
             "controller": controller, "road": surface, "drive": drive, "engine_torque_Nm": driving_summary["engine_torque_mean"],
             "speed_end": driving_summary["speed_end"], "speed_mean": driving_summary["speed_mean"],
@@ -358,11 +350,7 @@ def speed_drop_study(
 
 def speed_drop_figure(results: dict[tuple[str, str, str], RunResult], road: str, path: Path) -> Path:
     """Speed against distance with the throttle held (rough and flat), and the cruise runs' engine energy."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     controllers = list(dict.fromkeys(key[0] for key in results))
     figure, (speeds, energies) = plt.subplots(1, 2, figsize=(12, 4.5), gridspec_kw={"width_ratios": [1.6, 1]})
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -382,8 +370,8 @@ def speed_drop_figure(results: dict[tuple[str, str, str], RunResult], road: str,
             result = results[(controller, surface, "cruise")]
             metres = result.summary["driving"]["distance"]  # J/m = kJ/km
             wheels.append(result.summary["energy"]["engine"] / metres)
-            actuators.append(sum(metrics.actuator_energy(result.column(f"act_power_{a}"), result.column("t"))[0]
-                                 for a in "fr") / metres)
+            energy = result.summary["energy"]
+            actuators.append((energy["actuator_positive_f"] + energy["actuator_positive_r"]) / metres)
         where = np.arange(len(controllers)) + (i - 0.5) * width
         energies.bar(where, wheels, width, color=colours[i], label=f"{surface}: engine to the wheels")
         energies.bar(where, actuators, width, bottom=wheels, color=colours[i], alpha=0.4, hatch="//",
@@ -393,10 +381,7 @@ def speed_drop_figure(results: dict[tuple[str, str, str], RunResult], road: str,
     energies.set_title("cruise control at 20 m/s")
     energies.legend(fontsize=7, loc="lower right")
     figure.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=90)
-    plt.close(figure)
-    return path
+    return _save(figure, path)
 
 
 # ------------------------------------------------------------------------- chapter 7 in the complex model
@@ -466,11 +451,7 @@ LOADED_CARGO = 18000.0  # kg, the loaded truck the speed figure adds
 
 def speed_figure(results: dict[str, RunResult], path: Path) -> Path:
     """Speed and gear against distance on the custom road, the events shaded: the climb and its recovery."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     figure, (speeds, gears) = plt.subplots(2, 1, figsize=(11, 5.5), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     for label, result in results.items():
         _, rear = _wheel_positions(result)
@@ -488,10 +469,7 @@ def speed_figure(results: dict[str, RunResult], path: Path) -> Path:
     gears.set_ylabel("gear")
     gears.set_xlabel("rear wheel's position on the custom road (m)")
     figure.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=90)
-    plt.close(figure)
-    return path
+    return _save(figure, path)
 
 
 def _wheel_positions(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
@@ -503,11 +481,7 @@ def _wheel_positions(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
 
 def drive_energy_figure(table: list[dict[str, Any]], path: Path) -> Path:
     """Per event and controller: the engine's energy split into where it went, the actuators' work on top."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     events = list(dict.fromkeys(r["event"] for r in table))
     controllers = list(dict.fromkeys(r["controller"] for r in table))
     figure, axes = plt.subplots(1, len(events), figsize=(3.2 * len(events), 4.2))
@@ -532,8 +506,25 @@ def drive_energy_figure(table: list[dict[str, Any]], path: Path) -> Path:
     figure.suptitle("custom road, cruise control at 20 m/s: the engine's energy per event (wide bars) and where "
                     "it went (narrow bars)", fontsize=10)
     figure.tight_layout(rect=(0, 0.07, 1, 1))
+    return _save(figure, path)
+
+
+def _pyplot():
+    """matplotlib.pyplot on the Agg backend (files only, no display)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(figure, path: Path, dpi: int = 90) -> Path:
+    """Write ``figure`` to ``path`` (its folder made) and close it; return the path."""
+    import matplotlib.pyplot as plt
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=90)
+    figure.savefig(path, dpi=dpi)
     plt.close(figure)
     return path
 

@@ -112,3 +112,9 @@ def test_vehicle_file_changes_cli_gains(cli, tmp_path):
 def test_errata_listing(cli):
     result = cli("errata")
     assert result.returncode == 0 and "front_unsprung_heave_damping" in result.stdout
+
+
+def test_cli_modes_are_the_rollouts():
+    from mjsusp import cli, rollout
+
+    assert cli.MODES == rollout.MODES
