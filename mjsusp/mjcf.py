@@ -269,7 +269,7 @@ def _set_cargo(spec: mujoco.MjSpec, truck: LoadedTruck, visuals: bool = True) ->
     visual_height = max(height * mass / cargo_parameters.max_mass, CARGO_VISUAL_HEIGHT_MIN)
     block.size = [0.49 * length, 0.46 * BED_WIDTH, 0.5 * visual_height]
     if mass == 0.0:
-        # kept but unseen, so that every cargo mass gives models of one layout (as mujoco.batch needs)
+        # kept but unseen, so that every cargo mass gives models of one layout (as the batched kernels need)
         block.rgba = [block.rgba[0], block.rgba[1], block.rgba[2], 0.0]
 
 

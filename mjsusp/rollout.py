@@ -1,4 +1,4 @@
-"""Instrumented rollouts of the MuJoCo truck: one run, or many at once on ``mujoco.batch.Batch``.
+"""Instrumented rollouts of the MuJoCo truck: one run, or many at once (stepped in lockstep on every core).
 
 This is the interface scripts use: :func:`simulate` (a :class:`RunSpec` in, a :class:`RunResult` out) and
 :func:`simulate_many`, with every name of the simulation they need. The simulation itself is the package
@@ -93,7 +93,7 @@ MAX_DRIVING_BATCH = 32
 
 
 def _batch_key(spec: RunSpec) -> tuple:
-    """Runs with equal keys can share one ``mujoco.batch.Batch``: constant-speed runs share a road and a step
+    """Runs with equal keys can be stepped together: constant-speed runs share a road and a step
     count (their road inputs are precomputed alike); complex-model runs need only a step count and a timestep
     (each truck samples its own road)."""
     if spec.mode == "nonlinear":
@@ -113,19 +113,19 @@ def even_batches(items: Sequence, most: int) -> list[list]:
 
 
 def simulate_many(specs: Sequence[RunSpec], nthread: int = 0, progress: bool | None = None) -> list[RunResult]:
-    """Run many simulations at once on ``mujoco.batch.Batch``; results in the order of ``specs``.
+    """Run many simulations at once, in lockstep on ``nthread`` threads; results in the order of ``specs``.
 
     Constant-speed runs that share road, speed, duration, timestep and mode are stepped together, each on its own
-    model (``Batch.set_models``: cargo masses and gains differ per run), the control law compiled over all of
-    them, one call a step (:mod:`mjsusp.sim.constant_kernel`). Complex-model runs of one step count and timestep
-    are stepped together whatever their roads, cargos, designs, speeds and seeds, in even batches of at most
-    ``MAX_DRIVING_BATCH``, their forces compiled over the trucks (:mod:`mjsusp.sim.kernel`). Each result is
-    bit-identical to what :func:`simulate` gives for its spec.
+    model (cargo masses and gains differ per run), the control law compiled over all of them, one call a step
+    (:mod:`mjsusp.sim.constant_kernel`). Complex-model runs of one step count and timestep are stepped together
+    whatever their roads, cargos, designs, speeds and seeds, in even batches of at most ``MAX_DRIVING_BATCH``, their
+    forces compiled over the trucks (:mod:`mjsusp.sim.kernel`). Each result is bit-identical to what
+    :func:`simulate` gives for its spec.
 
     Parameters
     ----------
     nthread : int
-        Threads of the batch (0: all CPUs).
+        Threads, each stepping its share of a batch's runs (0: all CPUs).
     """
     groups: dict[tuple, list[int]] = {}
     for index, spec in enumerate(specs):
@@ -134,9 +134,6 @@ def simulate_many(specs: Sequence[RunSpec], nthread: int = 0, progress: bool | N
     for indices in groups.values():
         if specs[indices[0]].mode == "nonlinear":
             for part in even_batches(indices, MAX_DRIVING_BATCH):
-                if len(part) == 1:  # one truck runs faster on plain MjData
-                    results[part[0]] = simulate(specs[part[0]], progress)
-                    continue
                 runs = [prepare(specs[i]) for i in part]
                 for i, result in zip(part, _simulate_driving_batch(runs, nthread, progress)):
                     results[i] = result

@@ -7,7 +7,7 @@ not find there, and ``DIR/results.csv`` (one row a run, in the grid's order) is 
 runs. A run file that cannot be read back (cut short by a crash or a full disk) is named in a warning, set aside
 as ``<key>.json.bad`` and run again. Every run's values are checked before the first one runs.
 
-Runs are stepped in batches on ``mujoco.batch.Batch`` (:func:`mjsusp.rollout.simulate_many`); a run's result does
+Runs are stepped in batches, in lockstep on every core (:func:`mjsusp.rollout.simulate_many`); a run's result does
 not depend on the batch it shares, so the local path and the dask path (which sends the same batches to the
 workers) give identical results.
 """
@@ -160,12 +160,12 @@ def flat_row(summary: dict[str, Any]) -> dict[str, Any]:
 
 
 def run_batch(specs: Sequence[RunSpec]) -> list[dict[str, Any]]:
-    """Simulate one batch (on ``mujoco.batch.Batch``) and return its records; what a dask worker runs."""
+    """Simulate one batch (:func:`mjsusp.rollout.simulate_many`) and return its records; what a dask worker runs."""
     return [record(result) for result in simulate_many(specs, progress=False)]
 
 
 def batches(specs: Sequence[RunSpec], size: int = BATCH_SIZE) -> list[list[RunSpec]]:
-    """The specs in batches of runs that can share a Batch (same road, duration, timestep, mode), at most
+    """The specs in batches of runs that can be stepped together (same road, duration, timestep, mode), at most
     ``size`` runs and ``BATCH_STEPS`` physics steps (runs × steps) a batch; a group's batches as even as can be
     (:func:`mjsusp.rollout.even_batches`)."""
     groups: dict[tuple, list[RunSpec]] = {}

@@ -11,8 +11,8 @@ velocities, and, where tire lift-off is modelled, the slack tire: a hub above th
 whose force the force range then makes exactly 0, damper and all (:func:`mjsusp.sim.engine._slack_tires`).
 
 The law's matrices are sparse (a design reads ten of the 65 sensor values): :class:`Laws` keeps the columns that any
-truck of the batch reads and K, K_previous on those columns only. One truck on ``MjData`` and many on
-``mujoco.batch.Batch`` call the same :func:`command`, so a run's numbers do not depend on the batch it shares;
+truck of the batch reads and K, K_previous on those columns only. One truck and many (:mod:`mjsusp.sim.lockstep`)
+call the same :func:`command`, so a run's numbers do not depend on the batch it shares;
 :func:`record` files each step's sensor readings into the snapshot rows the same way for both.
 """
 
@@ -155,7 +155,7 @@ def command(
 
 @njit(cache=True)
 def record(sens: np.ndarray, before: np.ndarray, now: np.ndarray, acceleration: np.ndarray) -> None:
-    """After the position and velocity stages of a step (``mj_step1``, or a batch's step to ``mjSTAGE_VEL``), whose
+    """After the position and velocity stages of a step (``mj_step1``), whose
     acceleration sensors still hold the last step's: every truck's sensors into its row ``now`` and those
     acceleration columns (``acceleration``, a bool mask) into its last row ``before``, completing it; each (N, ns)."""
     trucks, ns = sens.shape

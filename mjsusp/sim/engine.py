@@ -1,7 +1,9 @@
-"""The stepping loops, the one place that steps MuJoCo: one truck on ``MjData`` or many on ``mujoco.batch.Batch``.
+"""The runs' side of the engine: a run alone or many stepped in lockstep (:mod:`mjsusp.sim.lockstep`, the one
+place that steps MuJoCo), their chunks checked and recorded.
 
 Every mode steps in lockstep with its forces compiled over the trucks, one call a physics step, the same call for
-one truck alone as for a batch, so that a run's record does not depend on the batch it shares (bit for bit).
+one truck alone as for a batch, so that a run's record does not depend on the batch it shares (bit for bit). A
+batch is split into even shares, one a thread (``nthread``), each stepping its trucks without the GIL.
 
 Constant speed (``linear``, ``limited``): every physics step the loop reads the sensors at the step's start
 (``mj_step1``), sets every actuator's ctrl (:func:`mjsusp.sim.constant_kernel.command`: the law's product, its
@@ -24,14 +26,14 @@ import numpy as np
 
 from mjsusp import driving
 from mjsusp.driving import DriveCommand
-from mjsusp.errors import SimulationDiverged
 from mjsusp.mjcf import hub_rest_height
 from mjsusp.sim import constant_kernel
 from mjsusp.sim.checks import check_chunk, check_driving_chunk, mujoco_warnings_collected
 from mjsusp.sim.constant_kernel import Laws
-from mjsusp.sim.fleet import Fleet, run_single
-from mjsusp.sim.fleet import run_batch as run_batch_fleet
+from mjsusp.sim.fleet import Fleet, step_fleet
 from mjsusp.sim.ledger import add_cumulative_work
+from mjsusp.sim.lockstep import constant_steps, run_in_lockstep, shares_of
+from mjsusp.sim.native import DataFields, step_functions
 from mjsusp.sim.prepare import PreparedRun
 from mjsusp.sim.recorders import Chunk, ChunkRecorder, driving_columns, snapshot_columns
 
@@ -69,68 +71,63 @@ def _acceleration_columns(model: mujoco.MjModel) -> np.ndarray:
     return np.repeat(model.sensor_needstage == mujoco.mjtStage.mjSTAGE_ACC, model.sensor_dim)
 
 
+class ConstantShare:
+    """Constant-speed runs that one thread steps (:func:`mjsusp.sim.lockstep.run_in_lockstep`), each on an ``MjData``
+    of its own, the law compiled over them (:class:`mjsusp.sim.constant_kernel.Laws`): started at static
+    equilibrium, step 0's command set and its snapshot filed."""
+
+    def __init__(self, runs: Sequence[PreparedRun], first: int, chunk_steps: int) -> None:
+        self.runs, self.first = list(runs), first
+        models = [run.truck_model.model for run in self.runs]
+        datas = [mujoco.MjData(model) for model in models]
+        self.fields = f = DataFields(models, datas)
+        self.law = Laws([r.law for r in self.runs], [_slack_tires(r) for r in self.runs],
+                        [r.road_start for r in self.runs]).arguments()  # fmt: skip
+        self.acceleration = _acceleration_columns(models[0])
+        self.sens, self.ctrl = f.staging("sensordata"), f.staging("ctrl")
+        self.buffer = np.empty((chunk_steps + 1, len(datas), models[0].nsensordata))
+        # a semi-active law's damper coefficients (front, rear) over each step, beside its row
+        self.damping = np.zeros((chunk_steps + 1, len(datas), 2))
+        for run, model, data in zip(self.runs, models, datas):
+            _initial_state(run, model, data)
+            mujoco.mj_step1(model, data)
+        self.sens[:] = [data.sensordata for data in datas]
+        # the run starts at rest: no earlier velocity than the first
+        constant_kernel.command(0, self.sens, self.sens.copy(), *self.law, self.ctrl, self.damping[0])
+        for model, data, ctrl, row in zip(models, datas, self.ctrl, self.buffer[0]):
+            data.ctrl[:] = ctrl
+            mujoco.mj_forward(model, data)  # with the first command: the first snapshot complete
+            row[:] = data.sensordata
+        self.energy_start = [float(data.energy.sum()) for data in datas]
+
+    def advance(self, start: int, count: int) -> None:
+        """Steps ``start`` … ``start + count`` into the snapshot rows 0 … ``count``."""
+        f = self.fields
+        constant_steps(start, count, step_functions(), f.models, f.datas, f.fields, self.sens, self.ctrl,
+                       self.buffer, self.damping, self.acceleration, self.law)  # fmt: skip
+
+    def deliver(self, start: int, count: int, take_chunk) -> None:
+        """Each run's chunk to ``take_chunk(run, chunk, warnings)``; the last row carried."""
+        for n, (run, warnings) in enumerate(zip(self.runs, self.fields.warnings())):
+            semi_active = run.law.semi_active is not None
+            damping = self.damping[: count + 1, n] if semi_active else None
+            take_chunk(self.first + n, Chunk(start, self.buffer[: count + 1, n], damping=damping), warnings)
+        self.buffer[0] = self.buffer[count]
+        self.damping[0] = self.damping[count]
+
+    def energy_end(self) -> list[float]:
+        """Each run's mechanical energy (MuJoCo's potential + kinetic) now, J."""
+        return [float(data.energy.sum()) for data in self.fields.mj_datas]
+
+
 def run_steps(
     run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None = None
 ) -> tuple[float, float]:
-    """Step one run to its end, feeding every chunk to ``recorders``.
+    """Step one constant-speed run to its end, feeding every chunk to ``recorders``.
 
     Returns the mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J.
     """
-    with mujoco_warnings_collected():
-        return _run_steps(run, recorders, progress)
-
-
-def _run_steps(run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None) -> tuple[float, float]:
-    model = run.truck_model.model
-    data = mujoco.MjData(model)
-    _initial_state(run, model, data)
-    nstep, ns = run.spec.nstep, model.nsensordata
-    sens, ctrl = data.sensordata[None], data.ctrl[None]  # views: the compiled command's batch of one truck
-    arguments = Laws([run.law], [_slack_tires(run)], [run.road_start]).arguments()
-    buffer = np.empty((CHUNK_STEPS + 1, ns))
-    rows = [buffer[j : j + 1] for j in range(CHUNK_STEPS + 1)]  # views, made once
-    # a semi-active law's damper coefficients (front, rear) over each step, beside its row
-    damping = np.zeros((CHUNK_STEPS + 1, 2))
-    slots = [damping[j : j + 1] for j in range(CHUNK_STEPS + 1)]
-    semi_active = run.law.semi_active is not None
-    acceleration = _acceleration_columns(model)
-    step1, step2, copyto = mujoco.mj_step1, mujoco.mj_step2, np.copyto
-    command, record_and_command = constant_kernel.command, constant_kernel.record_and_command
-
-    step1(model, data)
-    previous = sens.copy()  # the run starts at rest: no earlier velocity than the first
-    command(0, sens, previous, *arguments, ctrl, slots[0])
-    mujoco.mj_forward(model, data)
-    energy_start = float(data.energy.sum())
-    copyto(rows[0], sens)
-    bar = _progress(nstep, progress)
-    start = 0
-    while start < nstep:
-        count = min(CHUNK_STEPS, nstep - start)
-        for j in range(count):
-            if j:  # at j = 0 the last chunk's end has done mj_step1 and set the command
-                step1(model, data)
-                # the hot loop: one call a step files the readings (row j, and row j − 1's accelerations) and commands
-                record_and_command(start + j, sens, rows[j - 1], rows[j], acceleration, *arguments, ctrl, slots[j])
-            step2(model, data)
-        step1(model, data)  # the chunk's last row: its state's stages, its command, then the rest of mj_forward
-        record_and_command(start + count, sens, rows[count - 1], rows[count], acceleration, *arguments, ctrl,
-                           slots[count])  # fmt: skip
-        mujoco.mj_forward(model, data)
-        copyto(rows[count], sens)
-        chunk = Chunk(start, buffer[: count + 1], damping=damping[: count + 1] if semi_active else None)
-        check_chunk(run, chunk, int(data.warning.number.sum()))
-        chunk.columns = snapshot_columns(run, chunk)
-        for recorder in recorders:
-            recorder.record(run, chunk)
-        copyto(rows[0], rows[count])
-        damping[0] = damping[count]
-        start += count
-        if bar is not None:
-            bar.update(count)
-    if bar is not None:
-        bar.close()
-    return energy_start, float(data.energy.sum())
+    return run_batch([run], [tuple(recorders)], 1, progress)[0]
 
 
 def _progress(nstep: int, progress: bool | None):
@@ -148,79 +145,29 @@ def run_batch(
     nthread: int = 0,
     progress: bool | None = None,
 ) -> list[tuple[float, float]]:
-    """Step constant-speed runs that share road, speed, duration, timestep and mode together on
-    ``mujoco.batch.Batch`` (``nthread`` threads, 0: all CPUs), feeding each run's chunks to its ``recorders``.
+    """Step constant-speed runs that share road, speed, duration, timestep and mode together, in lockstep on
+    ``nthread`` threads (0: all CPUs), feeding each run's chunks to its ``recorders``. Each run's records are
+    bit-identical to its run alone.
 
     Returns each run's mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J.
     """
     with mujoco_warnings_collected():
-        return _run_batch(runs, recorders, nthread, progress)
+        shares = [ConstantShare(runs[part], part.start, CHUNK_STEPS) for part in shares_of(len(runs), nthread)]
+        bar = _progress(runs[0].spec.nstep * len(runs), progress)
 
-
-def _run_batch(
-    runs: list[PreparedRun], recorders: list[tuple[ChunkRecorder, ...]], nthread: int, progress: bool | None
-) -> list[tuple[float, float]]:
-    """Step the runs together; feed each run's chunks to its recorders; return each run's mechanical energies."""
-    import mujoco.batch
-
-    models = [run.truck_model.model for run in runs]
-    model = models[0]
-    nsim, nstep = len(runs), runs[0].spec.nstep
-    batch = mujoco.batch.Batch(model, nsim, nthread=nthread, persistent=True)
-    batch.set_models(models)
-    qpos, qvel, ctrl = batch.bind("qpos"), batch.bind("qvel"), batch.bind("ctrl")
-    sens, energy = batch.bind("sensordata"), batch.bind("energy")
-    data = mujoco.MjData(model)
-    for i, run in enumerate(runs):
-        _initial_state(run, models[i], data)
-        qpos[i], qvel[i] = data.qpos, data.qvel
-    # the law compiled over the batch (as each run's alone): a tire beyond its free reach gets its spring
-    arguments = Laws([r.law for r in runs], [_slack_tires(r) for r in runs], [r.road_start for r in runs]).arguments()
-    acceleration = _acceleration_columns(model)
-    buffer = np.empty((nsim, CHUNK_STEPS + 1, model.nsensordata))
-    damping = np.zeros((nsim, CHUNK_STEPS + 1, 2))  # a semi-active run's damper coefficients over each step
-    command, record_and_command = constant_kernel.command, constant_kernel.record_and_command
-
-    batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
-    command(0, sens, sens.copy(), *arguments, ctrl, damping[:, 0])
-    batch.forward()  # mj_forward with the first command: the first snapshot complete
-    energy_start = energy.sum(axis=1).copy()
-    buffer[:, 0] = sens
-    bar = _progress(nstep * nsim, progress)
-    start = 0
-    while start < nstep:
-        count = min(CHUNK_STEPS, nstep - start)
-        for j in range(count):
-            if j:  # after the step to row j: its readings filed (and row j − 1's accelerations), its command
-                record_and_command(start + j, sens, buffer[:, j - 1], buffer[:, j], acceleration, *arguments, ctrl,
-                                   damping[:, j])  # fmt: skip
-            try:
-                batch.step(stage=mujoco.mjtStage.mjSTAGE_VEL)
-            except mujoco.batch.SimulationError as error:  # a run whose MuJoCo warnings rose
-                raise SimulationDiverged(
-                    f"simulation diverged before t = {(start + j + 1) * runs[0].spec.dt:.4f} s: "
-                    f"{str(error).splitlines()[0]} (try a smaller --dt)"
-                ) from None
-        record_and_command(start + count, sens, buffer[:, count - 1], buffer[:, count], acceleration, *arguments,
-                           ctrl, damping[:, count])  # fmt: skip
-        batch.forward()
-        buffer[:, count] = sens
-        for i, run in enumerate(runs):
-            semi_active = run.law.semi_active is not None
-            chunk = Chunk(start, buffer[i, : count + 1], damping=damping[i, : count + 1] if semi_active else None)
-            check_chunk(run, chunk, 0)
+        def take(i: int, chunk: Chunk, warnings: int) -> None:
+            run = runs[i]
+            check_chunk(run, chunk, warnings)
             chunk.columns = snapshot_columns(run, chunk)
             for recorder in recorders[i]:
                 recorder.record(run, chunk)
-        buffer[:, 0] = buffer[:, count]
-        damping[:, 0] = damping[:, count]
-        start += count
+            if bar is not None:
+                bar.update(chunk.size - 1)
+
+        run_in_lockstep(shares, runs[0].spec.nstep, CHUNK_STEPS, take)
         if bar is not None:
-            bar.update(count * nsim)
-    if bar is not None:
-        bar.close()
-    energy_end = energy.sum(axis=1)
-    return [(float(a), float(b)) for a, b in zip(energy_start, energy_end)]
+            bar.close()
+    return [pair for share in shares for pair in zip(share.energy_start, share.energy_end())]
 
 
 def run_recorded(
@@ -246,27 +193,8 @@ def _command(run: PreparedRun) -> DriveCommand:
 def _run_driving(
     run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None
 ) -> dict[str, list[float]] | None:
-    """Step the complex model, one truck on a plain ``MjData`` (:func:`mjsusp.sim.fleet.run_single`); every chunk
-    of per-step rows (``driving.COLUMNS``) goes to ``recorders``.
-
-    Row k holds the state at step k's start and the forces over step k; the run takes one physics step past
-    its end so that its last row has its accelerations too.
-    """
-    fleet = Fleet([run.truck_model], [run.law], [_command(run)], run.spec.dt)
-    data = mujoco.MjData(run.truck_model.model)
-    fleet.start(0, data)
-    bar = _progress(run.spec.nstep, progress)
-    totals: dict[str, float] = {}
-
-    def take(start: int, rows: np.ndarray, warnings: int) -> None:
-        _record_driving(run, _driving_chunk(run, start, rows), warnings, totals, recorders)
-        if bar is not None:
-            bar.update(rows.shape[0] - 1)
-
-    run_single(fleet, data, run.spec.nstep, CHUNK_STEPS, take)
-    if bar is not None:
-        bar.close()
-    return fleet.integrators(0)
+    """Step the complex model, one truck (:func:`run_driving_batch` of one)."""
+    return run_driving_batch([run], [tuple(recorders)], 1, progress)[0]
 
 
 def _driving_chunk(run: PreparedRun, start: int, rows: np.ndarray) -> Chunk:
@@ -294,31 +222,30 @@ def run_driving_batch(
     nthread: int = 0,
     progress: bool | None = None,
 ) -> list[dict[str, list[float]] | None]:
-    """Step complex-model runs of one step count and timestep together on a persistent ``mujoco.batch.Batch``
-    (``nthread`` threads, 0: all CPUs), feeding each run's chunks to its ``recorders``; roads, cargos, designs,
-    speeds and seeds may differ. Each run's records are bit-identical to its run alone (:func:`run_recorded`).
-    Returns each run's integrators at its end (None without integral action).
-    """
-    import mujoco.batch
+    """Step complex-model runs of one step count and timestep together, in lockstep on ``nthread`` threads (0: all
+    CPUs), feeding each run's chunks to its ``recorders``; roads, cargos, designs, speeds and seeds may differ.
+    Each run's records are bit-identical to its run alone.
 
+    Row k holds the state at step k's start and the forces over step k; the runs take one physics step past
+    their end so that their last rows have their accelerations too. Returns each run's integrators at its end
+    (None without integral action).
+    """
     fleet = Fleet([run.truck_model for run in runs], [run.law for run in runs], [_command(r) for r in runs],
                   runs[0].spec.dt)  # fmt: skip
+    datas = [mujoco.MjData(run.truck_model.model) for run in runs]
+    for i, data in enumerate(datas):
+        fleet.start(i, data)
     nstep = runs[0].spec.nstep
     bar = _progress(nstep * len(runs), progress)
     totals: list[dict[str, float]] = [{} for _ in runs]
 
-    def take(i: int, start: int, rows: np.ndarray) -> None:
-        _record_driving(runs[i], _driving_chunk(runs[i], start, rows), 0, totals[i], recorders[i])
+    def take(i: int, start: int, rows: np.ndarray, warnings: int) -> None:
+        _record_driving(runs[i], _driving_chunk(runs[i], start, rows), warnings, totals[i], recorders[i])
         if bar is not None:
             bar.update(rows.shape[0] - 1)
 
     with mujoco_warnings_collected():
-        try:
-            run_batch_fleet(fleet, nstep, CHUNK_STEPS, nthread, take)
-        except mujoco.batch.SimulationError as error:  # a run whose MuJoCo warnings rose
-            raise SimulationDiverged(
-                f"a run of the batch diverged: {str(error).splitlines()[0]} (try a smaller --dt)"
-            ) from None
+        step_fleet(fleet, datas, nstep, CHUNK_STEPS, nthread, take)
     if bar is not None:
         bar.close()
     return [fleet.integrators(i) for i in range(len(runs))]

@@ -1,11 +1,11 @@
-"""Trucks of the complex model stepped together: the arrays :mod:`mjsusp.sim.kernel` works on, and the loops.
+"""Trucks of the complex model stepped together: the arrays :mod:`mjsusp.sim.kernel` works on, and their shares.
 
 A :class:`Fleet` holds, one row a truck, every constant and every piece of state that the compiled forces need,
-built from the trucks' prepared runs. :meth:`Fleet.step_single` steps one truck on a plain ``MjData``
-(``mj_step1``, the forces, ``mj_step2``, the implicit slip); :meth:`Fleet.step_batch` steps all of them on a
-persistent ``mujoco.batch.Batch``, whose steps are bit-identical to ``MjData``'s, so that a truck's record is the
-same in a batch of any size as alone. A fleet with a semi-active truck records rows ``row_width`` wide: the
-dampers' coefficients of each step after :data:`mjsusp.driving.COLUMNS` (:mod:`mjsusp.sim.kernel`).
+built from the trucks' prepared runs. :func:`step_fleet` steps its trucks, each on its own ``MjData``, in lockstep
+(:func:`mjsusp.sim.lockstep.driving_steps`: ``mj_step1``, the forces, ``mj_step2``, the implicit slip), one
+:class:`DrivingShare` of them a thread, so that a truck's record is the same in a batch of any size as alone. A
+fleet with a semi-active truck records rows ``row_width`` wide: the dampers' coefficients of each step after
+:data:`mjsusp.driving.COLUMNS` (:mod:`mjsusp.sim.kernel`).
 """
 
 from __future__ import annotations
@@ -18,8 +18,11 @@ import numpy as np
 
 from mjsusp import driving
 from mjsusp.controller import CLIMB_TIME_CONSTANT
+from mjsusp.errors import SimulationDiverged
 from mjsusp.mjcf import TruckModel, hub_rest_height
 from mjsusp.sim import kernel as k
+from mjsusp.sim.lockstep import driving_steps, run_in_lockstep, shares_of
+from mjsusp.sim.native import DataFields, step_functions
 
 
 def _addresses(tm: TruckModel) -> np.ndarray:
@@ -206,8 +209,9 @@ class Fleet:
             "integral_held_time": [float(st[k.S_HELD_F] * self.dt), float(st[k.S_HELD_R] * self.dt)],
         }
 
-    def _constants(self, select: slice) -> tuple:
-        """The kernel's per-truck arrays of the trucks ``select`` (views, made once)."""
+    def constants(self, select: slice) -> tuple:
+        """The kernel's per-truck arrays of the trucks ``select`` (views: the kernel's updates of the state are the
+        fleet's)."""
         return (
             self.mass_rows, self.mass_cols, self.gains[select], self.previous_sensors[select],
             self.road_gain[select], self.levelling[select], self.params[select], self.maps[select],
@@ -216,103 +220,72 @@ class Fleet:
 
     def forces(self, step: int, qpos, qvel, sens, energy, mass, ctrl, qfrc, xfrc, rows, select: slice) -> None:
         """The kernel's forces for the trucks ``select`` (the other arrays: those trucks' rows)."""
-        k.forces(step, self.dt, qpos, qvel, sens, energy, mass, *self._constants(select), ctrl, qfrc, xfrc, rows)
-
-    def _views(self, select: slice, fields) -> tuple:
-        """The kernels' arguments for the trucks ``select``, whose state arrays ``fields(name)`` gives as
-        (trucks, ...) arrays: (the forces' inputs, their outputs, the finish's inputs), made once a run."""
-        forces = tuple(fields(name) for name in ("qpos", "qvel", "sensordata", "energy", "M"))
-        forces_out = tuple(fields(name) for name in ("ctrl", "qfrc_applied", "xfrc_applied"))
-        finish = (*(fields(name) for name in ("qpos", "qvel", "qacc", "actuator_force")), self.patches[select],
-                  self.response[select], self.state[select], self.addresses)  # fmt: skip
-        return forces + self._constants(select), forces_out, finish
-
-    def single_views(self, i: int, data: mujoco.MjData) -> tuple:
-        """What :meth:`step_single` hands the kernels for truck ``i`` on ``data``."""
-        return self._views(slice(i, i + 1), lambda name: getattr(data, name)[None])
-
-    def batch_views(self, batch) -> tuple:
-        """What :meth:`step_batch` hands the kernels for every truck of a persistent ``mujoco.batch.Batch``: its
-        live (nsim, ...) arrays."""
-        return self._views(slice(None), batch.bind)
-
-    def step_single(self, model: mujoco.MjModel, data: mujoco.MjData, views: tuple, step: int, row) -> None:
-        """Physics step ``step`` of one truck alone on ``data`` (``views`` from :meth:`single_views`); its record
-        into ``row``, a (1, ncolumns) array."""
-        forces, forces_out, finish = views
-        mujoco.mj_step1(model, data)
-        k.forces(step, self.dt, *forces, *forces_out, row)
-        mujoco.mj_step2(model, data)
-        k.finish(self.dt, *finish, row)
-
-    def step_batch(self, batch, views: tuple, step: int, rows: np.ndarray) -> None:
-        """Physics step ``step`` of every truck on ``batch`` (``views`` from :meth:`batch_views`; its stages
-        computed up to velocities at the step's start, as ``mj_step1`` leaves them); each truck's record into its
-        row of ``rows`` (N, ncolumns)."""
-        forces, forces_out, finish = views
-        k.forces(step, self.dt, *forces, *forces_out, rows)
-        batch.step(nstep=1)
-        k.finish(self.dt, *finish, rows)
-        batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)  # the next step's start: positions, velocities, sensors
+        k.forces(step, self.dt, qpos, qvel, sens, energy, mass, *self.constants(select), ctrl, qfrc, xfrc, rows)
 
 
-def chunks(nstep: int, chunk_steps: int):
-    """The chunking of a run's rows 0 … nstep (row k: step k's start and its forces): (step, slot, emit) for
-    each step, where ``slot`` is the buffer row that step's record goes to and ``emit`` says whether the
-    buffer's rows 0 … slot make a chunk after it (then row ``slot`` becomes row 0 of the next chunk)."""
-    slot = 0
-    for step in range(nstep + 1):
-        if step == 0:
-            yield step, 0, False
-            slot = 1
-            continue
-        emit = step == nstep or slot == chunk_steps
-        yield step, slot, emit
-        slot = 1 if emit else slot + 1
+#: the MjData arrays the complex model's loop copies in and out around its kernels (lockstep.driving_steps' order)
+STAGED = ("qpos", "qvel", "qacc", "sensordata", "energy", "M", "ctrl", "qfrc_applied", "xfrc_applied",
+          "actuator_force")  # fmt: skip
+
+
+class DrivingShare:
+    """The trucks ``select`` of a fleet that one thread steps (:func:`mjsusp.sim.lockstep.run_in_lockstep`), each on
+    its ``MjData`` (started and forwarded), their records in a (chunk_steps + 1, trucks, row_width) buffer."""
+
+    def __init__(self, fleet: Fleet, select: slice, datas: Sequence[mujoco.MjData], chunk_steps: int) -> None:
+        self.fleet, self.select = fleet, select
+        self.first = select.start
+        self.fields = DataFields([tm.model for tm in fleet.truck_models[select]], datas)
+        self.staging = tuple(self.fields.staging(name) for name in STAGED)
+        self.constants = fleet.constants(select)
+        self.buffer = np.zeros((chunk_steps + 1, len(datas), fleet.row_width))
+
+    def advance(self, start: int, count: int) -> None:
+        """Rows ``start`` … ``start + count`` (row k: step k's start and its forces) into the buffer's rows 0 …
+        ``count``; after the first chunk, row 0 is the last chunk's last, carried."""
+        first_step, first_slot, steps = (0, 0, count + 1) if start == 0 else (start + 1, 1, count)
+        f = self.fields
+        driving_steps(first_step, first_slot, steps, self.fleet.dt, step_functions(), f.models, f.datas, f.fields,
+                      self.staging, self.constants, self.buffer)  # fmt: skip
+
+    def deliver(self, start: int, count: int, take_chunk) -> None:
+        """Each truck's rows of the chunk to ``take_chunk(truck, start, rows, warnings)``; the last row carried."""
+        for n, warnings in enumerate(self.fields.warnings()):
+            take_chunk(self.first + n, start, self.buffer[: count + 1, n], warnings)
+        self.buffer[0] = self.buffer[count]
+
+
+def step_fleet(fleet: Fleet, datas: Sequence[mujoco.MjData], nstep: int, chunk_steps: int, nthread: int,
+               take_chunk) -> None:  # fmt: skip
+    """Step every truck of ``fleet`` on its ``datas`` (started, :meth:`Fleet.start`) for ``nstep`` steps, and one
+    beyond for the last row's accelerations, on ``nthread`` threads (0: all CPUs); ``take_chunk(truck, start, rows,
+    warnings)`` gets every chunk of each truck's records."""
+    shares = [DrivingShare(fleet, part, datas[part], chunk_steps) for part in shares_of(fleet.n, nthread)]
+    run_in_lockstep(shares, nstep, chunk_steps, take_chunk)
 
 
 def run_single(fleet: Fleet, data: mujoco.MjData, nstep: int, chunk_steps: int, take_chunk) -> None:
-    """Step truck 0 of ``fleet`` alone on ``data`` for ``nstep`` steps (and one beyond, for the last row's
-    accelerations); ``take_chunk(start, rows, warnings)`` gets every chunk of records."""
-    model = fleet.truck_models[0].model
-    buffer = np.empty((chunk_steps + 1, fleet.row_width))
-    slots = [buffer[j : j + 1] for j in range(chunk_steps + 1)]
-    views = fleet.single_views(0, data)
-    start = 0
-    for step, slot, emit in chunks(nstep, chunk_steps):
-        fleet.step_single(model, data, views, step, slots[slot])
-        if emit:
-            take_chunk(start, buffer[: slot + 1], int(data.warning.number.sum()))
-            buffer[0] = buffer[slot]
-            start = step
+    """Step truck 0 of ``fleet`` alone on ``data`` (started) for ``nstep`` steps (and one beyond, for the last
+    row's accelerations); ``take_chunk(start, rows, warnings)`` gets every chunk of records."""
+    step_fleet(fleet, [data], nstep, chunk_steps, 1, lambda _, start, rows, warnings: take_chunk(start, rows, warnings))
 
 
 def run_batch(fleet: Fleet, nstep: int, chunk_steps: int, nthread: int, take_chunk) -> None:
-    """Step every truck of ``fleet`` together on a persistent ``mujoco.batch.Batch`` (``nthread`` threads);
-    ``take_chunk(truck, start, rows)`` gets every chunk of each truck's records.
+    """Step every truck of ``fleet``, each on an ``MjData`` of its own started here, on ``nthread`` threads (0: all
+    CPUs); ``take_chunk(truck, start, rows)`` gets every chunk of each truck's records.
 
-    Raises ``mujoco.batch.SimulationError`` where MuJoCo's warnings rose in a truck's simulation.
+    Raises SimulationDiverged where MuJoCo's warnings rose in a truck's simulation.
     """
-    import mujoco.batch
-
-    models = [tm.model for tm in fleet.truck_models]
-    batch = mujoco.batch.Batch(models[0], fleet.n, nthread=nthread, persistent=True)
-    batch.set_models(models)
-    qpos, qvel, ctrl = batch.bind("qpos"), batch.bind("qvel"), batch.bind("ctrl")
-    for i, model in enumerate(models):
-        data = mujoco.MjData(model)
+    datas = [mujoco.MjData(tm.model) for tm in fleet.truck_models]
+    for i, data in enumerate(datas):
         fleet.start(i, data)
-        qpos[i], qvel[i], ctrl[i] = data.qpos, data.qvel, data.ctrl
-    batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
-    views = fleet.batch_views(batch)
-    buffer = np.empty((fleet.n, chunk_steps + 1, fleet.row_width))
-    rows = np.empty((fleet.n, fleet.row_width))
-    start = 0
-    for step, slot, emit in chunks(nstep, chunk_steps):
-        fleet.step_batch(batch, views, step, rows)
-        buffer[:, slot] = rows
-        if emit:
-            for i in range(fleet.n):
-                take_chunk(i, start, buffer[i, : slot + 1])
-            buffer[:, 0] = buffer[:, slot]
-            start = step
+
+    def take(truck: int, start: int, rows: np.ndarray, warnings: int) -> None:
+        if warnings:
+            raise SimulationDiverged(
+                f"truck {truck} of the batch diverged before t = {(start + rows.shape[0] - 1) * fleet.dt:.4f} s: "
+                f"MuJoCo raised {warnings} warning(s) (try a smaller --dt)"
+            )
+        take_chunk(truck, start, rows)
+
+    step_fleet(fleet, datas, nstep, chunk_steps, nthread, take)

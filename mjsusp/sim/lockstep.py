@@ -1,0 +1,189 @@
+"""The engine's compiled loops: a chunk of physics steps of a set of trucks, each on its own ``MjData``.
+
+Every step, each truck's position and velocity stages (``mj_step1``), then one call of the mode's compiled forces
+for all the trucks at once, then each truck's acceleration stage and integration (``mj_step2``): the steps of a
+run alone, in the same order on the same numbers, so that a truck's record does not depend on the trucks it
+steps with (bit for bit). The trucks' ``MjData`` arrays are copied in and out of (trucks, ...) staging arrays
+around the forces (:mod:`mjsusp.sim.native`), the layout the force kernels take.
+
+Constant speed (:func:`constant_steps`): the command of :mod:`mjsusp.sim.constant_kernel`, the readings filed
+into snapshot rows. The complex model (:func:`driving_steps`): the forces of :mod:`mjsusp.sim.kernel`, then its
+implicit slip on the state MuJoCo reached.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import Protocol
+
+import numpy as np
+from numba import njit
+
+from mjsusp.sim import kernel
+from mjsusp.sim.constant_kernel import record_and_command
+from mjsusp.sim.native import (
+    F_ACTUATOR_FORCE,
+    F_CTRL,
+    F_ENERGY,
+    F_MASS,
+    F_QACC,
+    F_QFRC,
+    F_QPOS,
+    F_QVEL,
+    F_SENSORS,
+    F_XFRC,
+    FORWARD,
+    STEP1,
+    STEP2,
+    call_mujoco,
+    load,
+    store,
+)
+
+
+@njit(nogil=True, cache=True)
+def _stage_all(function: int, models: np.ndarray, datas: np.ndarray) -> None:
+    """Call MuJoCo's ``function`` on every truck."""
+    for n in range(models.size):
+        call_mujoco(function, models[n], datas[n])
+
+
+@njit(nogil=True, cache=True)
+def _load_all(fields: np.ndarray, field: int, out: np.ndarray) -> None:
+    """Every truck's MjData array ``field`` into its row of ``out`` (trucks, ...)."""
+    for n in range(out.shape[0]):
+        load(fields[n, field], out[n].reshape(out[n].size))
+
+
+@njit(nogil=True, cache=True)
+def _store_all(values: np.ndarray, fields: np.ndarray, field: int) -> None:
+    """Every truck's row of ``values`` (trucks, ...) into its MjData array ``field``."""
+    for n in range(values.shape[0]):
+        store(values[n].reshape(values[n].size), fields[n, field])
+
+
+@njit(nogil=True, cache=True)
+def _step_and_command(step, functions, models, datas, fields, sens, ctrl, before, now, damping, acceleration, law):
+    """``mj_step1`` of every truck, its readings filed and its command set (:func:`record_and_command`)."""
+    _stage_all(functions[STEP1], models, datas)
+    _load_all(fields, F_SENSORS, sens)
+    record_and_command(step, sens, before, now, acceleration, *law, ctrl, damping)
+    _store_all(ctrl, fields, F_CTRL)
+
+
+@njit(nogil=True, cache=True)
+def constant_steps(
+    start: int,
+    count: int,
+    functions: np.ndarray,
+    models: np.ndarray,
+    datas: np.ndarray,
+    fields: np.ndarray,
+    sens: np.ndarray,
+    ctrl: np.ndarray,
+    buffer: np.ndarray,
+    damping: np.ndarray,
+    acceleration: np.ndarray,
+    law: tuple,
+) -> None:
+    """Steps ``start`` … ``start + count`` of constant-speed trucks, into snapshot rows 0 … ``count`` of ``buffer``
+    (count + 1, trucks, nsensordata) and ``damping`` (count + 1, trucks, 2).
+
+    Row 0 (step ``start``'s start) is filed and its command set already; each step's row gets the readings at its
+    start, then its accelerations at the next step's ``mj_step1``; the last row's come from ``mj_forward``, so
+    that the next chunk starts at its ``mj_step2``. ``law``: :meth:`mjsusp.sim.constant_kernel.Laws.arguments`.
+    """
+    for j in range(count):
+        if j:  # at j = 0 the last chunk's end (or the start) has done mj_step1 and set the command
+            _step_and_command(start + j, functions, models, datas, fields, sens, ctrl, buffer[j - 1], buffer[j],
+                              damping[j], acceleration, law)  # fmt: skip
+        _stage_all(functions[STEP2], models, datas)
+    _step_and_command(start + count, functions, models, datas, fields, sens, ctrl, buffer[count - 1],
+                      buffer[count], damping[count], acceleration, law)  # fmt: skip
+    _stage_all(functions[FORWARD], models, datas)  # the last row's accelerations, with its command
+    _load_all(fields, F_SENSORS, buffer[count])
+
+
+@njit(nogil=True, cache=True)
+def driving_steps(
+    first_step: int,
+    first_slot: int,
+    count: int,
+    dt: float,
+    functions: np.ndarray,
+    models: np.ndarray,
+    datas: np.ndarray,
+    fields: np.ndarray,
+    staging: tuple,
+    constants: tuple,
+    buffer: np.ndarray,
+) -> None:
+    """Physics steps ``first_step`` … ``first_step + count − 1`` of complex-model trucks (each ``MjData`` forwarded
+    at its start), each step's records into ``buffer[first_slot + j]`` (trucks, ncolumns).
+
+    ``staging``: the (trucks, ...) arrays of qpos, qvel, qacc, sensordata, energy, M, ctrl, qfrc_applied,
+    xfrc_applied and actuator_force; ``constants``: :meth:`mjsusp.sim.fleet.Fleet.constants` of these trucks.
+    """
+    qpos, qvel, qacc, sens, energy, mass, ctrl, qfrc, xfrc, actuator_force = staging
+    addresses, state, patches, response = constants[9], constants[10], constants[11], constants[12]
+    for j in range(count):
+        rows = buffer[first_slot + j]
+        _stage_all(functions[STEP1], models, datas)
+        _load_all(fields, F_QPOS, qpos)
+        _load_all(fields, F_QVEL, qvel)
+        _load_all(fields, F_SENSORS, sens)
+        _load_all(fields, F_ENERGY, energy)
+        _load_all(fields, F_MASS, mass)
+        kernel.forces(first_step + j, dt, qpos, qvel, sens, energy, mass, *constants, ctrl, qfrc, xfrc, rows)
+        _store_all(ctrl, fields, F_CTRL)
+        _store_all(qfrc, fields, F_QFRC)
+        _store_all(xfrc, fields, F_XFRC)
+        _stage_all(functions[STEP2], models, datas)
+        _load_all(fields, F_QPOS, qpos)
+        _load_all(fields, F_QVEL, qvel)
+        _load_all(fields, F_QACC, qacc)
+        _load_all(fields, F_ACTUATOR_FORCE, actuator_force)
+        kernel.finish(dt, qpos, qvel, qacc, actuator_force, patches, response, state, addresses, rows)
+        _store_all(qpos, fields, F_QPOS)
+        _store_all(qvel, fields, F_QVEL)
+
+
+# ------------------------------------------------------------------------------------------------ the driver
+
+
+class Share(Protocol):
+    """Trucks that one thread steps: their chunk of steps (compiled, without the GIL), then their records."""
+
+    def advance(self, start: int, count: int) -> None: ...
+
+    def deliver(self, start: int, count: int, take_chunk: Callable) -> None: ...
+
+
+def shares_of(trucks: int, nthread: int) -> list[slice]:
+    """The trucks 0 … trucks − 1 split into contiguous, even shares, one a thread (``nthread`` 0: every CPU)."""
+    threads = max(1, min(trucks, nthread or os.cpu_count() or 1))
+    bounds = [round(i * trucks / threads) for i in range(threads + 1)]
+    return [slice(first, last) for first, last in zip(bounds, bounds[1:])]
+
+
+def run_in_lockstep(shares: Sequence[Share], nstep: int, chunk_steps: int, take_chunk: Callable) -> None:
+    """Step the ``shares`` through rows 0 … ``nstep`` in chunks of at most ``chunk_steps`` steps, one thread a share
+    (this one steps the first), then hand each chunk's records to ``take_chunk`` through the shares (in this
+    thread, in order)."""
+    pool = ThreadPoolExecutor(len(shares) - 1) if len(shares) > 1 else None
+    try:
+        start = 0
+        while start < nstep:
+            count = min(chunk_steps, nstep - start)
+            others = [pool.submit(share.advance, start, count) for share in shares[1:]] if pool else []
+            shares[0].advance(start, count)
+            for other in others:
+                other.result()
+            for share in shares:
+                share.deliver(start, count, take_chunk)
+            start += count
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)

@@ -1,0 +1,117 @@
+"""MuJoCo's step called from compiled code: the loops step many trucks without the interpreter between steps.
+
+The engine's loops (:mod:`mjsusp.sim.lockstep`) are compiled with numba and call MuJoCo's C functions
+``mj_step1``, ``mj_step2`` and ``mj_forward`` themselves, on the ``mjModel``/``mjData`` that the Python bindings
+made (``MjModel._address``, ``MjData._address``), through the library the bindings loaded. They read and write each
+truck's ``MjData`` arrays in place through their addresses (:class:`DataFields`). Such a loop holds no Python
+object, so it runs without the GIL (``nogil``) and two of them step two sets of trucks on two cores at once.
+
+The functions' addresses are arguments of the compiled code, not constants in it, so that numba can cache it.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+from collections.abc import Sequence
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from llvmlite import ir
+from numba import carray, njit, types
+from numba.extending import intrinsic
+
+#: the MjData arrays the loops read or write, in the order of :class:`DataFields`' columns
+FIELDS = (
+    "qpos", "qvel", "qacc", "ctrl", "qfrc_applied", "xfrc_applied", "sensordata", "energy", "M", "actuator_force",
+)  # fmt: skip
+(F_QPOS, F_QVEL, F_QACC, F_CTRL, F_QFRC, F_XFRC, F_SENSORS, F_ENERGY, F_MASS, F_ACTUATOR_FORCE) = range(len(FIELDS))
+
+
+@functools.lru_cache(maxsize=1)
+def step_functions() -> np.ndarray:
+    """The addresses of ``mj_step1``, ``mj_step2`` and ``mj_forward`` in the MuJoCo library that the bindings
+    loaded (int64, in that order)."""
+    names = [path for path in Path(mujoco.__file__).parent.glob("libmujoco.so*")]
+    names += [path for path in Path(mujoco.__file__).parent.glob("libmujoco*.dylib")]
+    names += [path for path in Path(mujoco.__file__).parent.glob("mujoco*.dll")]
+    if not names:
+        raise RuntimeError(f"no MuJoCo library beside {mujoco.__file__}")
+    library = ctypes.CDLL(str(names[0]))  # the bindings' own: the loader returns the library already loaded
+    return np.array(
+        [ctypes.cast(getattr(library, name), ctypes.c_void_p).value for name in ("mj_step1", "mj_step2", "mj_forward")],
+        dtype=np.int64,
+    )
+
+
+STEP1, STEP2, FORWARD = range(3)
+
+
+@intrinsic
+def call_mujoco(typingctx, function, model, data):
+    """Call the C function at ``function`` (``void f(const mjModel*, mjData*)``) on the addresses ``model``,
+    ``data``."""
+    signature = types.void(types.int64, types.int64, types.int64)
+
+    def codegen(context, builder, sig, args):
+        pointer = ir.IntType(8).as_pointer()
+        kind = ir.FunctionType(ir.VoidType(), [pointer, pointer])
+        target = builder.inttoptr(args[0], kind.as_pointer())
+        builder.call(target, [builder.inttoptr(args[1], pointer), builder.inttoptr(args[2], pointer)])
+        return context.get_dummy_value()
+
+    return signature, codegen
+
+
+@intrinsic
+def _doubles(typingctx, address):
+    """The address as a pointer to float64."""
+    signature = types.CPointer(types.float64)(types.int64)
+
+    def codegen(context, builder, sig, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
+
+    return signature, codegen
+
+
+@njit(nogil=True, cache=True)
+def load(address: int, out: np.ndarray) -> None:
+    """Copy ``out.size`` float64 values from ``address`` into the 1-D array ``out``."""
+    source = carray(_doubles(address), out.size)
+    for i in range(out.size):
+        out[i] = source[i]
+
+
+@njit(nogil=True, cache=True)
+def store(values: np.ndarray, address: int) -> None:
+    """Copy the 1-D array ``values`` to ``address``."""
+    target = carray(_doubles(address), values.size)
+    for i in range(values.size):
+        target[i] = values[i]
+
+
+class DataFields:
+    """Each truck's model and data, and the addresses of its :data:`FIELDS`, as the compiled loops take them.
+
+    Keeps the ``MjData`` objects (and so their memory) alive while it lives.
+    """
+
+    def __init__(self, models: Sequence[mujoco.MjModel], datas: Sequence[mujoco.MjData]) -> None:
+        self.mj_models, self.mj_datas = list(models), list(datas)
+        self.models = np.array([model._address for model in models], dtype=np.int64)
+        self.datas = np.array([data._address for data in datas], dtype=np.int64)
+        self.fields = np.array([[getattr(data, name).ctypes.data for name in FIELDS] for data in datas], dtype=np.int64)
+        for name in FIELDS:  # the loops read them as contiguous float64 arrays
+            for data in datas:
+                array = getattr(data, name)
+                if array.dtype != np.float64 or not array.flags.c_contiguous:
+                    raise ValueError(f"MjData.{name} is not a contiguous float64 array")
+
+    def staging(self, name: str) -> np.ndarray:
+        """A (trucks, ...) array of the field ``name``'s shape, for the loops to copy it in and out."""
+        return np.zeros((len(self.mj_datas), *getattr(self.mj_datas[0], name).shape))
+
+    def warnings(self) -> list[int]:
+        """Each truck's count of MuJoCo's warnings so far."""
+        return [int(data.warning.number.sum()) for data in self.mj_datas]

@@ -1,0 +1,98 @@
+"""MuJoCo's step called from compiled code (mjsusp.sim.native), the lockstep loops' shares and threads
+(mjsusp.sim.lockstep)."""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+
+import mujoco
+import numpy as np
+import pytest
+
+from mjsusp.errors import SimulationDiverged
+from mjsusp.rollout import RunSpec, _simulate_batch, prepare, simulate, simulate_many
+from mjsusp.sim.checks import mujoco_warnings_collected
+from mjsusp.sim.lockstep import _stage_all, shares_of
+from mjsusp.sim.native import F_QVEL, F_SENSORS, FIELDS, STEP1, STEP2, DataFields, load, step_functions, store
+
+
+def _model(mode: str = "nonlinear") -> mujoco.MjModel:
+    return prepare(RunSpec(controller="passive", cargo=9000.0, road="iso-C", duration=1.0, mode=mode)).truck_model.model
+
+
+@pytest.mark.parametrize("mode", ["limited", "nonlinear"])
+def test_compiled_steps_are_mujoco_s_step_bit_for_bit(mode):
+    model = _model(mode)
+    ours, theirs = mujoco.MjData(model), mujoco.MjData(model)
+    for data in (ours, theirs):
+        data.qvel[0] = 20.0
+        data.ctrl[:] = np.linspace(-500.0, 500.0, model.nu)
+        mujoco.mj_forward(model, data)
+    fields = DataFields([model], [ours])
+    functions = step_functions()
+    for _ in range(300):
+        _stage_all(functions[STEP1], fields.models, fields.datas)
+        _stage_all(functions[STEP2], fields.models, fields.datas)
+        mujoco.mj_step(model, theirs)
+    assert ours.time == theirs.time == pytest.approx(0.3)
+    for name in ("qpos", "qvel", "qacc", "sensordata", "energy"):
+        np.testing.assert_array_equal(getattr(ours, name), getattr(theirs, name), err_msg=name)
+
+
+def test_fields_load_and_store_round_trip_through_the_data_s_memory():
+    model = _model()
+    data = mujoco.MjData(model)
+    fields = DataFields([model], [data])
+    assert fields.fields.shape == (1, len(FIELDS))
+    values = np.arange(model.nv, dtype=float) + 0.5
+    store(values, fields.fields[0, F_QVEL])
+    np.testing.assert_array_equal(data.qvel, values)
+    data.sensordata[:] = np.arange(model.nsensordata)
+    out = np.zeros(model.nsensordata)
+    load(fields.fields[0, F_SENSORS], out)
+    np.testing.assert_array_equal(out, data.sensordata)
+    assert fields.staging("xfrc_applied").shape == (1, model.nbody, 6)
+
+
+@pytest.mark.parametrize(
+    "trucks, nthread, sizes", [(1, 0, [1]), (5, 2, [2, 3]), (64, 2, [32, 32]), (3, 8, [1, 1, 1]), (7, 1, [7])]
+)
+def test_shares_are_contiguous_even_and_cover_every_truck(trucks, nthread, sizes):
+    shares = shares_of(trucks, nthread)
+    assert [s.stop - s.start for s in shares] == sizes
+    assert shares[0].start == 0 and shares[-1].stop == trucks
+    assert all(a.stop == b.start for a, b in zip(shares, shares[1:]))
+
+
+def test_a_warning_raised_in_a_compiled_step_on_another_thread_is_collected():
+    """MuJoCo calls the warning handler from the compiled loop, off the main thread and without the GIL held."""
+    model = _model()
+    data = mujoco.MjData(model)
+    data.qvel[:] = np.nan
+    fields = DataFields([model], [data])
+    with mujoco_warnings_collected() as messages:
+        worker = threading.Thread(target=_stage_all, args=(step_functions()[STEP1], fields.models, fields.datas))
+        worker.start()
+        worker.join()
+    assert fields.warnings() == [1]
+    assert messages and "qvel" in messages[0].lower()
+
+
+def test_a_diverging_run_among_good_ones_on_two_threads_is_reported_with_its_time():
+    good = prepare(RunSpec(controller="ride_quality_half", cargo=0.0, road="rough", duration=2.0, mode="linear"))
+    broken = dataclasses.replace(good, law=dataclasses.replace(good.law, K=good.law.K * 300.0))
+    with pytest.raises(SimulationDiverged, match=r"diverged (at|before) t = \d+\.\d+ s"):
+        _simulate_batch([good, good, broken, good], 2, False)
+
+
+def test_a_batch_on_two_threads_is_its_runs_alone_in_every_mode():
+    specs = [
+        RunSpec(controller=c, cargo=m, road="custom", duration=1.5, mode=mode, seed=i)
+        for i, (c, m) in enumerate([("passive", 0.0), ("skyhook", 9000.0), ("ride_quality_half", 18000.0)])
+        for mode in ("limited", "nonlinear")
+    ]
+    for spec, together in zip(specs, simulate_many(specs, nthread=2, progress=False)):
+        alone = simulate(spec, progress=False)
+        np.testing.assert_array_equal(together.trace, alone.trace)
+        assert together.summary["energy"] == alone.summary["energy"]
