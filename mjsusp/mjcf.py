@@ -89,6 +89,14 @@ CARGO_VISUAL_HEIGHT_MIN = 0.02  # m
 AXLES = ("front", "rear")
 
 
+#: The sensor types MuJoCo computes at the acceleration stage that the truck has (a rollout's model leaves them out)
+ACCELERATION_SENSORS = (
+    mujoco.mjtSensor.mjSENS_ACCELEROMETER,
+    mujoco.mjtSensor.mjSENS_FRAMELINACC,
+    mujoco.mjtSensor.mjSENS_FRAMEANGACC,
+)
+
+
 def scene_path() -> Path:
     """The template scene, ``assets/mjcf/scene.xml``."""
     return assets_dir() / "mjcf" / "scene.xml"
@@ -104,6 +112,8 @@ def build_spec(
     hub_drop: float = DEFAULT_HUB_DROP,
     damping: str = "joint",
     tire_forces: str = "actuator",
+    acceleration_sensors: bool = True,
+    energy: bool = True,
     visuals: bool = True,
 ) -> mujoco.MjSpec:
     """The truck carrying its cargo on ``road``, as an MjSpec edited from the template scene.
@@ -127,12 +137,20 @@ def build_spec(
         velocity bias, which MuJoCo integrates itself (a model complete on its own, for the viewer).
         ``"control"``: both are zero in the model and the rollout applies them (the ``damper_*`` motors and the
         tire actuators' ctrl) with the velocity at the middle of the step, as it applies its state feedback:
-        see :mod:`mjsusp.controller` for why. Such a model steps with the ``Euler`` integrator: without
-        velocity-dependent forces it is ``implicitfast``'s step, bit for bit, for less.
+        see :mod:`mjsusp.controller` for why. Such a model is a rollout's, and it steps for less with the same
+        trajectory bit for bit: with the ``Euler`` integrator (without velocity-dependent forces it is
+        ``implicitfast``'s step) and with the constraint stage off (the model has no constraint: no contact,
+        limit or equality; ~0.1 of ~2.7 µs a step).
     tire_forces : str
         ``"actuator"``: the tire actuators act along world z (the linear and limited modes). ``"applied"``: they
         are inert (zero gain and bias) and the complex model (:mod:`mjsusp.driving`) applies the tire's normal
         and longitudinal forces in the road's frame to the wheels itself.
+    acceleration_sensors : bool
+        False leaves out the accelerometers and frame-acceleration sensors, for a rollout that reads the
+        accelerations from ``qacc``: their ``mj_rnePostConstraint`` is ~0.3 of ~2.7 µs a step. Nothing else moves.
+    energy : bool
+        False leaves MuJoCo's energy (``<flag energy>``) off: ``data.energy`` is then computed only where a run
+        asks for it (``mj_energyPos``, ``mj_energyVel``), not at every step (~0.1 µs).
     visuals : bool
         False leaves out every geom but the road's and every texture, for a run that is not rendered: every geom
         is visual only (the bodies' inertia is explicit and contacts are off), so the trace is bit for bit the
@@ -153,6 +171,12 @@ def build_spec(
         # no velocity-dependent force is left to the integrator: implicitfast's (M − dt·D) is M, and Euler gives
         # its step bit for bit without forming D (~0.4 µs of ~3.2 a step)
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
+        spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    if not acceleration_sensors:
+        for sensor in [sensor for sensor in spec.sensors if sensor.type in ACCELERATION_SENSORS]:
+            spec.delete(sensor)
+    if not energy:
+        spec.option.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_ENERGY)
     _set_sprung_body(spec, truck, road, hub_drop)
     _set_cargo(spec, truck, visuals)
     for axle in AXLES:

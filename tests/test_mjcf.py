@@ -390,3 +390,33 @@ def test_the_exported_model_is_complete_and_limited_outside_linear_mode(mode):
     assert model.opt.timestep == 0.002 and model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert model.dof_damping[TruckModel.from_model(model, truck, road).suspension_front.qvel] > 0  # its own dampers
     assert model.ngeom > 1  # every visual
+
+
+def test_a_rollout_s_lean_model_steps_the_full_model_s_trajectory_and_its_qacc_is_the_cg_s_acceleration():
+    """Without acceleration sensors, energy and the constraint stage the trajectory is the same bit for bit, and
+    the heave and pitch joints' qacc are the CG's frame accelerations (framelinacc carries −g; pitch turns about
+    −y) to rounding."""
+    truck, road = loaded(9000.0), bumpy_road()
+    full = TruckModel.build(truck, road, damping="control")
+    lean = TruckModel.build(truck, road, damping="control", acceleration_sensors=False, energy=False)
+    assert full.model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    assert not lean.model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_ENERGY
+    assert {"chassis_linacc", "chassis_angacc", "chassis_accelerometer"} <= set(full.sensors)
+    assert not {"chassis_linacc", "chassis_angacc", "chassis_accelerometer"} & set(lean.sensors)
+    datas = [mujoco.MjData(tm.model) for tm in (full, lean)]
+    for tm, data in zip((full, lean), datas):
+        data.qvel[tm.drive.qvel] = 20.0
+    heave, pitch = full.heave.qvel, full.pitch.qvel
+    worst = 0.0
+    for step in range(2000):
+        for tm, data in zip((full, lean), datas):
+            x_f, x_r = tm.wheel_x(float(data.qpos[tm.drive.qpos]))
+            tm.set_tire_inputs(data, float(tm.road_height(x_f)), float(tm.road_height(x_r)), 0.0, 0.0)
+            data.ctrl[tm.actuator_front] = 3000.0 * np.sin(step / 50.0)
+            mujoco.mj_step(tm.model, data)
+        np.testing.assert_array_equal(datas[0].qpos, datas[1].qpos)
+        sensors = datas[0].sensordata
+        linacc, angacc = sensors[full.sensors["chassis_linacc"]], sensors[full.sensors["chassis_angacc"]]
+        worst = max(worst, abs(linacc[2] - GRAVITY - datas[1].qacc[heave]), abs(-angacc[1] - datas[1].qacc[pitch]))
+    assert worst < 1e-12
+    assert abs(datas[1].qacc[heave]) > 0.1  # the road moved the truck

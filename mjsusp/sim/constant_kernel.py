@@ -154,22 +154,27 @@ def command(
 
 
 @njit(cache=True)
-def record(sens: np.ndarray, before: np.ndarray, now: np.ndarray, acceleration: np.ndarray) -> None:
-    """After the position and velocity stages of a step (``mj_step1``), whose
-    acceleration sensors still hold the last step's: every truck's sensors into its row ``now`` and those
-    acceleration columns (``acceleration``, a bool mask) into its last row ``before``, completing it; each (N, ns)."""
+def record(sens: np.ndarray, qacc: np.ndarray, before: np.ndarray, now: np.ndarray, acceleration: np.ndarray) -> None:
+    """After the position and velocity stages of a step (``mj_step1``), while ``qacc`` (N, nv) and the sensors of
+    the acceleration stage (the actuator forces; ``acceleration``, a bool mask of the ns columns) still hold the
+    last step's: every truck's sensors (N, ns) into the first ns columns of its row ``now``, and those
+    acceleration-stage columns and ``qacc`` (the last nv columns) into its last row ``before``, completing it (rows
+    N × (ns + nv))."""
     trucks, ns = sens.shape
+    nv = qacc.shape[1]
     for n in range(trucks):
         for c in range(ns):
             now[n, c] = sens[n, c]
             if acceleration[c]:
                 before[n, c] = sens[n, c]
+        for c in range(nv):
+            before[n, ns + c] = qacc[n, c]
 
 
 @njit(cache=True)
-def record_and_command(step: int, sens: np.ndarray, before: np.ndarray, now: np.ndarray, acceleration: np.ndarray,
-                       *law) -> None:  # fmt: skip
+def record_and_command(step: int, sens: np.ndarray, qacc: np.ndarray, before: np.ndarray, now: np.ndarray,
+                       acceleration: np.ndarray, *law) -> None:  # fmt: skip
     """:func:`record`, then :func:`command` on the completed last row (``law``: :func:`command`'s arguments after
     ``before``): a loop's one call a physics step."""
-    record(sens, before, now, acceleration)
+    record(sens, qacc, before, now, acceleration)
     command(step, sens, before, *law)

@@ -67,8 +67,16 @@ def _slack_tires(run: PreparedRun) -> list[tuple[int, int, float, float, float]]
 
 
 def _acceleration_columns(model: mujoco.MjModel) -> np.ndarray:
-    """Which sensordata columns are computed at the acceleration stage (bool, nsensordata)."""
+    """Which sensordata columns are computed at the acceleration stage (bool, nsensordata): the actuator forces."""
     return np.repeat(model.sensor_needstage == mujoco.mjtStage.mjSTAGE_ACC, model.sensor_dim)
+
+
+def _mechanical_energy(model: mujoco.MjModel, data: mujoco.MjData) -> float:
+    """MuJoCo's potential (gravity and joint springs) + kinetic energy of ``data`` now (its position and velocity
+    stages current), J: computed here, for the run's model leaves it off at every step."""
+    mujoco.mj_energyPos(model, data)
+    mujoco.mj_energyVel(model, data)
+    return float(data.energy.sum())
 
 
 class ConstantShare:
@@ -84,8 +92,9 @@ class ConstantShare:
         self.law = Laws([r.law for r in self.runs], [_slack_tires(r) for r in self.runs],
                         [r.road_start for r in self.runs]).arguments()  # fmt: skip
         self.acceleration = _acceleration_columns(models[0])
-        self.sens, self.ctrl = f.staging("sensordata"), f.staging("ctrl")
-        self.buffer = np.empty((chunk_steps + 1, len(datas), models[0].nsensordata))
+        self.sens, self.qacc, self.ctrl = f.staging("sensordata"), f.staging("qacc"), f.staging("ctrl")
+        # a snapshot: the readings at a step's start, then the step's accelerations
+        self.buffer = np.empty((chunk_steps + 1, len(datas), models[0].nsensordata + models[0].nv))
         # a semi-active law's damper coefficients (front, rear) over each step, beside its row
         self.damping = np.zeros((chunk_steps + 1, len(datas), 2))
         for run, model, data in zip(self.runs, models, datas):
@@ -97,14 +106,14 @@ class ConstantShare:
         for model, data, ctrl, row in zip(models, datas, self.ctrl, self.buffer[0]):
             data.ctrl[:] = ctrl
             mujoco.mj_forward(model, data)  # with the first command: the first snapshot complete
-            row[:] = data.sensordata
-        self.energy_start = [float(data.energy.sum()) for data in datas]
+            row[:] = np.concatenate([data.sensordata, data.qacc])
+        self.energy_start = [_mechanical_energy(model, data) for model, data in zip(models, datas)]
 
     def advance(self, start: int, count: int) -> None:
         """Steps ``start`` … ``start + count`` into the snapshot rows 0 … ``count``."""
         f = self.fields
-        constant_steps(start, count, step_functions(), f.models, f.datas, f.fields, self.sens, self.ctrl,
-                       self.buffer, self.damping, self.acceleration, self.law)  # fmt: skip
+        constant_steps(start, count, step_functions(), f.models, f.datas, f.fields, self.sens, self.qacc,
+                       self.ctrl, self.buffer, self.damping, self.acceleration, self.law)  # fmt: skip
 
     def deliver(self, start: int, count: int, take_chunk) -> None:
         """Each run's chunk to ``take_chunk(run, chunk, warnings)``; the last row carried."""
@@ -117,7 +126,8 @@ class ConstantShare:
 
     def energy_end(self) -> list[float]:
         """Each run's mechanical energy (MuJoCo's potential + kinetic) now, J."""
-        return [float(data.energy.sum()) for data in self.fields.mj_datas]
+        f = self.fields
+        return [_mechanical_energy(model, data) for model, data in zip(f.mj_models, f.mj_datas)]
 
 
 def run_steps(

@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 
 from mjsusp.sim import kernel
-from mjsusp.sim.constant_kernel import record_and_command
+from mjsusp.sim.constant_kernel import record, record_and_command
 from mjsusp.sim.native import (
     F_ACTUATOR_FORCE,
     F_CTRL,
@@ -65,11 +65,13 @@ def _store_all(values: np.ndarray, fields: np.ndarray, field: int) -> None:
 
 
 @njit(nogil=True, cache=True)
-def _step_and_command(step, functions, models, datas, fields, sens, ctrl, before, now, damping, acceleration, law):
+def _step_and_command(step, functions, models, datas, fields, sens, qacc, ctrl, before, now, damping, acceleration,
+                      law):  # fmt: skip
     """``mj_step1`` of every truck, its readings filed and its command set (:func:`record_and_command`)."""
     _stage_all(functions[STEP1], models, datas)
     _load_all(fields, F_SENSORS, sens)
-    record_and_command(step, sens, before, now, acceleration, *law, ctrl, damping)
+    _load_all(fields, F_QACC, qacc)
+    record_and_command(step, sens, qacc, before, now, acceleration, *law, ctrl, damping)
     _store_all(ctrl, fields, F_CTRL)
 
 
@@ -82,6 +84,7 @@ def constant_steps(
     datas: np.ndarray,
     fields: np.ndarray,
     sens: np.ndarray,
+    qacc: np.ndarray,
     ctrl: np.ndarray,
     buffer: np.ndarray,
     damping: np.ndarray,
@@ -89,21 +92,25 @@ def constant_steps(
     law: tuple,
 ) -> None:
     """Steps ``start`` … ``start + count`` of constant-speed trucks, into snapshot rows 0 … ``count`` of ``buffer``
-    (count + 1, trucks, nsensordata) and ``damping`` (count + 1, trucks, 2).
+    (count + 1, trucks, nsensordata + nv) and ``damping`` (count + 1, trucks, 2); ``sens``, ``qacc`` and ``ctrl``
+    are staging arrays (trucks, ...), ``acceleration`` the mask of the sensor columns of the acceleration stage.
 
     Row 0 (step ``start``'s start) is filed and its command set already; each step's row gets the readings at its
-    start, then its accelerations at the next step's ``mj_step1``; the last row's come from ``mj_forward``, so
-    that the next chunk starts at its ``mj_step2``. ``law``: :meth:`mjsusp.sim.constant_kernel.Laws.arguments`.
+    start, then its accelerations (``qacc``) at the next step's ``mj_step1``; the last row's come from
+    ``mj_forward``, so that the next chunk starts at its ``mj_step2``. ``law``:
+    :meth:`mjsusp.sim.constant_kernel.Laws.arguments`.
     """
     for j in range(count):
         if j:  # at j = 0 the last chunk's end (or the start) has done mj_step1 and set the command
-            _step_and_command(start + j, functions, models, datas, fields, sens, ctrl, buffer[j - 1], buffer[j],
-                              damping[j], acceleration, law)  # fmt: skip
+            _step_and_command(start + j, functions, models, datas, fields, sens, qacc, ctrl, buffer[j - 1],
+                              buffer[j], damping[j], acceleration, law)  # fmt: skip
         _stage_all(functions[STEP2], models, datas)
-    _step_and_command(start + count, functions, models, datas, fields, sens, ctrl, buffer[count - 1],
+    _step_and_command(start + count, functions, models, datas, fields, sens, qacc, ctrl, buffer[count - 1],
                       buffer[count], damping[count], acceleration, law)  # fmt: skip
     _stage_all(functions[FORWARD], models, datas)  # the last row's accelerations, with its command
-    _load_all(fields, F_SENSORS, buffer[count])
+    _load_all(fields, F_SENSORS, sens)
+    _load_all(fields, F_QACC, qacc)
+    record(sens, qacc, buffer[count], buffer[count], acceleration)
 
 
 @njit(nogil=True, cache=True)

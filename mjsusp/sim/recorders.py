@@ -79,10 +79,12 @@ STATISTICS = (
 class Chunk:
     """Snapshots ``start`` … ``start + n`` of one run (n + 1 rows; the first is the previous chunk's last).
 
-    ``sensordata`` (n + 1, nsensordata) is the state at each step's start with its accelerations and actuator
-    forces; steps ``start`` … ``start + n − 1`` lie between them. ``columns`` are the trace's quantities at every
-    snapshot (:func:`snapshot_columns`). ``damping`` (n + 1, 2) is a semi-active run's damper coefficients (front,
-    rear; N·s/m) over each snapshot's step, None for the others.
+    ``sensordata`` (n + 1, ...) is the state at each step's start with its accelerations and actuator forces: at
+    constant speed each row is the step's ``sensordata`` and then its ``qacc`` (``nsensordata + nv`` columns), in
+    the complex model a row of :data:`mjsusp.driving.COLUMNS`; steps ``start`` … ``start + n − 1`` lie between
+    them. ``columns`` are the trace's quantities at every snapshot (:func:`snapshot_columns`). ``damping`` (n + 1,
+    2) is a semi-active run's damper coefficients (front, rear; N·s/m) over each snapshot's step, None for the
+    others.
     """
 
     start: int
@@ -180,9 +182,9 @@ def snapshot_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
         "theta": sensor("pitch_pos"),
         "zdot_cg": sensor("heave_vel"),
         "thetadot": sensor("pitch_vel"),
-        # frame accelerations of the CG in the world frame (framelinacc carries −gravity; pitch turns about −y)
-        "zddot_cg": sensor("chassis_linacc", 2) + tm.model.opt.gravity[2],
-        "thetaddot": -sensor("chassis_angacc", 1),
+        # the step's qacc after its sensors: the heave and pitch joints' are the CG's accelerations in the world
+        "zddot_cg": column(tm.model.nsensordata + tm.heave.qvel),
+        "thetaddot": column(tm.model.nsensordata + tm.pitch.qvel),
     }
     z_r = run.road_start[index]
     axles = {
