@@ -13,7 +13,7 @@ import pytest
 from mjsusp.errors import SimulationDiverged
 from mjsusp.rollout import RunSpec, _simulate_batch, prepare, simulate, simulate_many
 from mjsusp.sim.checks import mujoco_warnings_collected
-from mjsusp.sim.lockstep import _stage_all, shares_of
+from mjsusp.sim.lockstep import Share, _stage_all, run_in_lockstep, shares_of
 from mjsusp.sim.native import F_QVEL, F_SENSORS, FIELDS, STEP1, STEP2, DataFields, load, step_functions, store
 
 
@@ -96,3 +96,42 @@ def test_a_batch_on_two_threads_is_its_runs_alone_in_every_mode():
         alone = simulate(spec, progress=False)
         np.testing.assert_array_equal(together.trace, alone.trace)
         assert together.summary["energy"] == alone.summary["energy"]
+
+
+class _CountingShare(Share):
+    """A share whose 'step' writes each row's step number, to follow the buffers' turns."""
+
+    class _Fields:
+        def warnings(self) -> list[int]:
+            return [0]
+
+    def __init__(self) -> None:
+        super().__init__(0, self._Fields(), [(np.full((6, 1, 1), -1.0),) for _ in range(2)])
+        self.stepped: list[int] = []
+
+    def step(self, start: int, count: int, buffers: tuple[np.ndarray, ...]) -> None:
+        first = 0 if start == 0 else 1
+        buffers[0][first : count + 1, 0, 0] = np.arange(start + first, start + count + 1)
+        self.stepped.append(start)
+
+    def deliver(self, start: int, count: int, slot: int, take_chunk) -> None:
+        take_chunk(start, self.buffers[slot][0][: count + 1, 0, 0].copy())
+
+
+def test_lockstep_hands_on_every_chunk_in_order_with_the_last_row_carried_across_the_two_buffers():
+    share, chunks = _CountingShare(), []
+    run_in_lockstep([share], 13, 5, lambda start, rows: chunks.append((start, rows)))
+    assert [start for start, _ in chunks] == [0, 5, 10]
+    for start, rows in chunks:
+        np.testing.assert_array_equal(rows, np.arange(start, min(start + 5, 13) + 1))
+
+
+def test_a_failing_recorder_stops_the_stepping_after_the_chunk_in_flight():
+    share = _CountingShare()
+
+    def fail(start: int, rows: np.ndarray) -> None:
+        raise RuntimeError(f"recorder failed at {start}")
+
+    with pytest.raises(RuntimeError, match="recorder failed at 0"):
+        run_in_lockstep([share], 50, 5, fail)
+    assert share.stepped == [0, 5]  # the first chunk, and the one stepping while it was handed on

@@ -32,7 +32,7 @@ from mjsusp.sim.checks import check_chunk, check_driving_chunk, mujoco_warnings_
 from mjsusp.sim.constant_kernel import Laws
 from mjsusp.sim.fleet import Fleet, step_fleet
 from mjsusp.sim.ledger import add_cumulative_work
-from mjsusp.sim.lockstep import constant_steps, run_in_lockstep, shares_of
+from mjsusp.sim.lockstep import Share, constant_steps, run_in_lockstep, shares_of
 from mjsusp.sim.native import DataFields, step_functions
 from mjsusp.sim.prepare import PreparedRun
 from mjsusp.sim.recorders import Chunk, ChunkRecorder, driving_columns, snapshot_columns
@@ -79,50 +79,54 @@ def _mechanical_energy(model: mujoco.MjModel, data: mujoco.MjData) -> float:
     return float(data.energy.sum())
 
 
-class ConstantShare:
+class ConstantShare(Share):
     """Constant-speed runs that one thread steps (:func:`mjsusp.sim.lockstep.run_in_lockstep`), each on an ``MjData``
     of its own, the law compiled over them (:class:`mjsusp.sim.constant_kernel.Laws`): started at static
     equilibrium, step 0's command set and its snapshot filed."""
 
     def __init__(self, runs: Sequence[PreparedRun], first: int, chunk_steps: int) -> None:
-        self.runs, self.first = list(runs), first
+        self.runs = list(runs)
         models = [run.truck_model.model for run in self.runs]
         datas = [mujoco.MjData(model) for model in models]
-        self.fields = f = DataFields(models, datas)
+        f = DataFields(models, datas)
+        # a snapshot: the readings at a step's start, then the step's accelerations; beside it, a semi-active law's
+        # damper coefficients (front, rear) over its step
+        buffers = [
+            (np.empty((chunk_steps + 1, len(datas), models[0].nsensordata + models[0].nv)),
+             np.zeros((chunk_steps + 1, len(datas), 2)))
+            for _ in range(2)
+        ]  # fmt: skip
+        super().__init__(first, f, buffers)
         self.law = Laws([r.law for r in self.runs], [_slack_tires(r) for r in self.runs],
                         [r.road_start for r in self.runs]).arguments()  # fmt: skip
         self.acceleration = _acceleration_columns(models[0])
         self.sens, self.qacc, self.ctrl = f.staging("sensordata"), f.staging("qacc"), f.staging("ctrl")
-        # a snapshot: the readings at a step's start, then the step's accelerations
-        self.buffer = np.empty((chunk_steps + 1, len(datas), models[0].nsensordata + models[0].nv))
-        # a semi-active law's damper coefficients (front, rear) over each step, beside its row
-        self.damping = np.zeros((chunk_steps + 1, len(datas), 2))
         for run, model, data in zip(self.runs, models, datas):
             _initial_state(run, model, data)
             mujoco.mj_step1(model, data)
         self.sens[:] = [data.sensordata for data in datas]
         # the run starts at rest: no earlier velocity than the first
-        constant_kernel.command(0, self.sens, self.sens.copy(), *self.law, self.ctrl, self.damping[0])
-        for model, data, ctrl, row in zip(models, datas, self.ctrl, self.buffer[0]):
+        snapshots, damping = self.buffers[0]
+        constant_kernel.command(0, self.sens, self.sens.copy(), *self.law, self.ctrl, damping[0])
+        for model, data, ctrl, row in zip(models, datas, self.ctrl, snapshots[0]):
             data.ctrl[:] = ctrl
             mujoco.mj_forward(model, data)  # with the first command: the first snapshot complete
             row[:] = np.concatenate([data.sensordata, data.qacc])
         self.energy_start = [_mechanical_energy(model, data) for model, data in zip(models, datas)]
 
-    def advance(self, start: int, count: int) -> None:
+    def step(self, start: int, count: int, buffers: tuple[np.ndarray, ...]) -> None:
         """Steps ``start`` … ``start + count`` into the snapshot rows 0 … ``count``."""
         f = self.fields
         constant_steps(start, count, step_functions(), f.models, f.datas, f.fields, self.sens, self.qacc,
-                       self.ctrl, self.buffer, self.damping, self.acceleration, self.law)  # fmt: skip
+                       self.ctrl, *buffers, self.acceleration, self.law)  # fmt: skip
 
-    def deliver(self, start: int, count: int, take_chunk) -> None:
-        """Each run's chunk to ``take_chunk(run, chunk, warnings)``; the last row carried."""
-        for n, (run, warnings) in enumerate(zip(self.runs, self.fields.warnings())):
+    def deliver(self, start: int, count: int, slot: int, take_chunk) -> None:
+        """Each run's chunk to ``take_chunk(run, chunk, warnings)``."""
+        snapshots, damping = self.buffers[slot]
+        for n, (run, warnings) in enumerate(zip(self.runs, self.warnings[slot])):
             semi_active = run.law.semi_active is not None
-            damping = self.damping[: count + 1, n] if semi_active else None
-            take_chunk(self.first + n, Chunk(start, self.buffer[: count + 1, n], damping=damping), warnings)
-        self.buffer[0] = self.buffer[count]
-        self.damping[0] = self.damping[count]
+            chunk = Chunk(start, snapshots[: count + 1, n], damping=damping[: count + 1, n] if semi_active else None)
+            take_chunk(self.first + n, chunk, warnings)
 
     def energy_end(self) -> list[float]:
         """Each run's mechanical energy (MuJoCo's potential + kinetic) now, J."""

@@ -21,7 +21,7 @@ from mjsusp.controller import CLIMB_TIME_CONSTANT
 from mjsusp.errors import SimulationDiverged
 from mjsusp.mjcf import TruckModel, hub_rest_height
 from mjsusp.sim import kernel as k
-from mjsusp.sim.lockstep import driving_steps, run_in_lockstep, shares_of
+from mjsusp.sim.lockstep import Share, driving_steps, run_in_lockstep, shares_of
 from mjsusp.sim.native import DataFields, step_functions
 
 
@@ -228,31 +228,31 @@ STAGED = ("qpos", "qvel", "qacc", "sensordata", "energy", "M", "ctrl", "qfrc_app
           "actuator_force")  # fmt: skip
 
 
-class DrivingShare:
+class DrivingShare(Share):
     """The trucks ``select`` of a fleet that one thread steps (:func:`mjsusp.sim.lockstep.run_in_lockstep`), each on
-    its ``MjData`` (started and forwarded), their records in a (chunk_steps + 1, trucks, row_width) buffer."""
+    its ``MjData`` (started and forwarded), their records in (chunk_steps + 1, trucks, row_width) buffers."""
 
     def __init__(self, fleet: Fleet, select: slice, datas: Sequence[mujoco.MjData], chunk_steps: int) -> None:
-        self.fleet, self.select = fleet, select
-        self.first = select.start
-        self.fields = DataFields([tm.model for tm in fleet.truck_models[select]], datas)
-        self.staging = tuple(self.fields.staging(name) for name in STAGED)
+        fields = DataFields([tm.model for tm in fleet.truck_models[select]], datas)
+        buffers = [(np.zeros((chunk_steps + 1, len(datas), fleet.row_width)),) for _ in range(2)]
+        super().__init__(select.start, fields, buffers)
+        self.fleet = fleet
+        self.staging = tuple(fields.staging(name) for name in STAGED)
         self.constants = fleet.constants(select)
-        self.buffer = np.zeros((chunk_steps + 1, len(datas), fleet.row_width))
 
-    def advance(self, start: int, count: int) -> None:
+    def step(self, start: int, count: int, buffers: tuple[np.ndarray, ...]) -> None:
         """Rows ``start`` … ``start + count`` (row k: step k's start and its forces) into the buffer's rows 0 …
         ``count``; after the first chunk, row 0 is the last chunk's last, carried."""
         first_step, first_slot, steps = (0, 0, count + 1) if start == 0 else (start + 1, 1, count)
         f = self.fields
         driving_steps(first_step, first_slot, steps, self.fleet.dt, step_functions(), f.models, f.datas, f.fields,
-                      self.staging, self.constants, self.buffer)  # fmt: skip
+                      self.staging, self.constants, buffers[0])  # fmt: skip
 
-    def deliver(self, start: int, count: int, take_chunk) -> None:
-        """Each truck's rows of the chunk to ``take_chunk(truck, start, rows, warnings)``; the last row carried."""
-        for n, warnings in enumerate(self.fields.warnings()):
-            take_chunk(self.first + n, start, self.buffer[: count + 1, n], warnings)
-        self.buffer[0] = self.buffer[count]
+    def deliver(self, start: int, count: int, slot: int, take_chunk) -> None:
+        """Each truck's rows of the chunk to ``take_chunk(truck, start, rows, warnings)``."""
+        (rows,) = self.buffers[slot]
+        for n, warnings in enumerate(self.warnings[slot]):
+            take_chunk(self.first + n, start, rows[: count + 1, n], warnings)
 
 
 def step_fleet(fleet: Fleet, datas: Sequence[mujoco.MjData], nstep: int, chunk_steps: int, nthread: int,

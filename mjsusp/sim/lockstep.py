@@ -16,7 +16,6 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from typing import Protocol
 
 import numpy as np
 from numba import njit
@@ -37,6 +36,7 @@ from mjsusp.sim.native import (
     FORWARD,
     STEP1,
     STEP2,
+    DataFields,
     call_mujoco,
     load,
     store,
@@ -160,12 +160,35 @@ def driving_steps(
 # ------------------------------------------------------------------------------------------------ the driver
 
 
-class Share(Protocol):
-    """Trucks that one thread steps: their chunk of steps (compiled, without the GIL), then their records."""
+class Share:
+    """Trucks that one thread steps, each on its own ``MjData`` (:class:`mjsusp.sim.native.DataFields`), into two
+    sets of chunk buffers by turns, so that one chunk's records are handed on while the next is stepped.
 
-    def advance(self, start: int, count: int) -> None: ...
+    ``first`` is its first truck's index in the whole batch; ``buffers``, two tuples of (chunk_steps + 1, trucks,
+    ...) arrays. A subclass implements :meth:`step` (the compiled chunk into one tuple) and :meth:`deliver`.
+    """
 
-    def deliver(self, start: int, count: int, take_chunk: Callable) -> None: ...
+    def __init__(self, first: int, fields: DataFields, buffers: list[tuple[np.ndarray, ...]]) -> None:
+        self.first, self.fields, self.buffers = first, fields, buffers
+        self.warnings: list[list[int]] = [[], []]  # each truck's MuJoCo warnings after the chunk in each buffer
+        self._last: tuple[int, int] | None = None  # the buffers and the row count of the last chunk stepped
+
+    def advance(self, start: int, count: int, slot: int) -> None:
+        """Rows ``start`` … ``start + count`` into the buffers ``slot`` (0 or 1), whose row 0 is the last chunk's
+        last row, carried over from the other buffers; then each truck's count of MuJoCo's warnings."""
+        if self._last is not None:
+            for now, then in zip(self.buffers[slot], self.buffers[self._last[0]]):
+                now[0] = then[self._last[1]]
+        self.step(start, count, self.buffers[slot])
+        self._last = (slot, count)
+        self.warnings[slot] = self.fields.warnings()
+
+    def step(self, start: int, count: int, buffers: tuple[np.ndarray, ...]) -> None:
+        raise NotImplementedError
+
+    def deliver(self, start: int, count: int, slot: int, take_chunk: Callable) -> None:
+        """Hand each truck's rows 0 … ``count`` of the buffers ``slot`` (and its warnings) to ``take_chunk``."""
+        raise NotImplementedError
 
 
 def shares_of(trucks: int, nthread: int) -> list[slice]:
@@ -176,21 +199,26 @@ def shares_of(trucks: int, nthread: int) -> list[slice]:
 
 
 def run_in_lockstep(shares: Sequence[Share], nstep: int, chunk_steps: int, take_chunk: Callable) -> None:
-    """Step the ``shares`` through rows 0 … ``nstep`` in chunks of at most ``chunk_steps`` steps, one thread a share
-    (this one steps the first), then hand each chunk's records to ``take_chunk`` through the shares (in this
-    thread, in order)."""
-    pool = ThreadPoolExecutor(len(shares) - 1) if len(shares) > 1 else None
-    try:
-        start = 0
-        while start < nstep:
-            count = min(chunk_steps, nstep - start)
-            others = [pool.submit(share.advance, start, count) for share in shares[1:]] if pool else []
-            shares[0].advance(start, count)
-            for other in others:
-                other.result()
+    """Step the ``shares`` through rows 0 … ``nstep`` in chunks of at most ``chunk_steps`` steps, each share on a
+    thread of its own, while this thread hands the chunk before to ``take_chunk`` through the shares (in order).
+
+    A chunk's records are handed on while the next chunk steps (the recorders' numpy work runs beside MuJoCo's
+    steps, on a core the steps leave free, or sharing the cores); a failure in them stops the stepping after the
+    chunk in flight.
+    """
+    plan = [(start, min(chunk_steps, nstep - start)) for start in range(0, nstep, chunk_steps)]
+    with ThreadPoolExecutor(len(shares)) as pool:
+
+        def launch(index: int) -> list:
+            if index == len(plan):
+                return []
+            start, count = plan[index]
+            return [pool.submit(share.advance, start, count, index % 2) for share in shares]
+
+        running = launch(0)
+        for index, (start, count) in enumerate(plan):
+            for future in running:
+                future.result()
+            running = launch(index + 1)
             for share in shares:
-                share.deliver(start, count, take_chunk)
-            start += count
-    finally:
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
+                share.deliver(start, count, index % 2, take_chunk)
