@@ -14,7 +14,7 @@ from mjsusp.errors import SimulationDiverged
 from mjsusp.rollout import RunSpec, _simulate_batch, prepare, simulate, simulate_many
 from mjsusp.sim.checks import mujoco_warnings_collected
 from mjsusp.sim.lockstep import Share, _stage_all, run_in_lockstep, shares_of
-from mjsusp.sim.native import F_QVEL, F_SENSORS, FIELDS, STEP1, STEP2, DataFields, load, step_functions, store
+from mjsusp.sim.native import F_QVEL, F_XFRC, FIELDS, STEP1, STEP2, DataFields, step_functions, view, view3
 
 
 def _model(mode: str = "nonlinear") -> mujoco.MjModel:
@@ -40,18 +40,17 @@ def test_compiled_steps_are_mujoco_s_step_bit_for_bit(mode):
         np.testing.assert_array_equal(getattr(ours, name), getattr(theirs, name), err_msg=name)
 
 
-def test_fields_load_and_store_round_trip_through_the_data_s_memory():
+def test_views_read_and_write_the_data_s_own_memory():
     model = _model()
     data = mujoco.MjData(model)
     fields = DataFields([model], [data])
     assert fields.fields.shape == (1, len(FIELDS))
-    values = np.arange(model.nv, dtype=float) + 0.5
-    store(values, fields.fields[0, F_QVEL])
-    np.testing.assert_array_equal(data.qvel, values)
-    data.sensordata[:] = np.arange(model.nsensordata)
-    out = np.zeros(model.nsensordata)
-    load(fields.fields[0, F_SENSORS], out)
-    np.testing.assert_array_equal(out, data.sensordata)
+    assert fields.sizes[F_QVEL] == model.nv and fields.sizes[F_XFRC] == model.nbody
+    qvel = view(fields.fields[0, F_QVEL], model.nv)
+    qvel[0] = np.arange(model.nv) + 0.5
+    np.testing.assert_array_equal(data.qvel, np.arange(model.nv) + 0.5)
+    data.xfrc_applied[2, 4] = 7.0
+    assert view3(fields.fields[0, F_XFRC], model.nbody, 6)[0, 2, 4] == 7.0
     assert fields.staging("xfrc_applied").shape == (1, model.nbody, 6)
 
 

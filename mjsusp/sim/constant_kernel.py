@@ -178,3 +178,20 @@ def record_and_command(step: int, sens: np.ndarray, qacc: np.ndarray, before: np
     ``before``): a loop's one call a physics step."""
     record(sens, qacc, before, now, acceleration)
     command(step, sens, before, *law)
+
+
+@njit(cache=True)
+def _truck_rows(values: np.ndarray, n: int) -> np.ndarray:
+    """Truck ``n``'s row of a per-truck array (as a one-row array); an array of one row shared by every truck."""
+    return values if values.shape[0] == 1 else values[n : n + 1]
+
+
+@njit(cache=True)
+def truck_law(law: tuple, n: int) -> tuple:
+    """:meth:`Laws.arguments` of truck ``n`` alone: its rows of the per-truck arrays, the shared ones as they are
+    (the order of :func:`command`'s parameters)."""
+    return (
+        law[0], law[1][n : n + 1], law[2][n : n + 1], _truck_rows(law[3], n), law[4], law[5], law[6][n : n + 1],
+        law[7], law[8], law[9], law[10], _truck_rows(law[11], n), law[12][n : n + 1], law[13][n : n + 1],
+        law[14][n : n + 1], law[15][n : n + 1], law[16], law[17], law[18], law[19], law[20][n : n + 1],
+    )  # fmt: skip

@@ -100,15 +100,15 @@ class ConstantShare(Share):
         self.law = Laws([r.law for r in self.runs], [_slack_tires(r) for r in self.runs],
                         [r.road_start for r in self.runs]).arguments()  # fmt: skip
         self.acceleration = _acceleration_columns(models[0])
-        self.sens, self.qacc, self.ctrl = f.staging("sensordata"), f.staging("qacc"), f.staging("ctrl")
         for run, model, data in zip(self.runs, models, datas):
             _initial_state(run, model, data)
             mujoco.mj_step1(model, data)
-        self.sens[:] = [data.sensordata for data in datas]
+        sens, commands = f.staging("sensordata"), f.staging("ctrl")
+        sens[:] = [data.sensordata for data in datas]
         # the run starts at rest: no earlier velocity than the first
         snapshots, damping = self.buffers[0]
-        constant_kernel.command(0, self.sens, self.sens.copy(), *self.law, self.ctrl, damping[0])
-        for model, data, ctrl, row in zip(models, datas, self.ctrl, snapshots[0]):
+        constant_kernel.command(0, sens, sens.copy(), *self.law, commands, damping[0])
+        for model, data, ctrl, row in zip(models, datas, commands, snapshots[0]):
             data.ctrl[:] = ctrl
             mujoco.mj_forward(model, data)  # with the first command: the first snapshot complete
             row[:] = np.concatenate([data.sensordata, data.qacc])
@@ -117,8 +117,8 @@ class ConstantShare(Share):
     def step(self, start: int, count: int, buffers: tuple[np.ndarray, ...]) -> None:
         """Steps ``start`` … ``start + count`` into the snapshot rows 0 … ``count``."""
         f = self.fields
-        constant_steps(start, count, step_functions(), f.models, f.datas, f.fields, self.sens, self.qacc,
-                       self.ctrl, *buffers, self.acceleration, self.law)  # fmt: skip
+        constant_steps(start, count, step_functions(), f.models, f.datas, f.fields, f.sizes, *buffers,
+                       self.acceleration, self.law)  # fmt: skip
 
     def deliver(self, start: int, count: int, slot: int, take_chunk) -> None:
         """Each run's chunk to ``take_chunk(run, chunk, warnings)``."""

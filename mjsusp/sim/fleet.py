@@ -223,11 +223,6 @@ class Fleet:
         k.forces(step, self.dt, qpos, qvel, sens, energy, mass, *self.constants(select), ctrl, qfrc, xfrc, rows)
 
 
-#: the MjData arrays the complex model's loop copies in and out around its kernels (lockstep.driving_steps' order)
-STAGED = ("qpos", "qvel", "qacc", "sensordata", "energy", "M", "ctrl", "qfrc_applied", "xfrc_applied",
-          "actuator_force")  # fmt: skip
-
-
 class DrivingShare(Share):
     """The trucks ``select`` of a fleet that one thread steps (:func:`mjsusp.sim.lockstep.run_in_lockstep`), each on
     its ``MjData`` (started and forwarded), their records in (chunk_steps + 1, trucks, row_width) buffers."""
@@ -237,7 +232,6 @@ class DrivingShare(Share):
         buffers = [(np.zeros((chunk_steps + 1, len(datas), fleet.row_width)),) for _ in range(2)]
         super().__init__(select.start, fields, buffers)
         self.fleet = fleet
-        self.staging = tuple(fields.staging(name) for name in STAGED)
         self.constants = fleet.constants(select)
 
     def step(self, start: int, count: int, buffers: tuple[np.ndarray, ...]) -> None:
@@ -246,7 +240,7 @@ class DrivingShare(Share):
         first_step, first_slot, steps = (0, 0, count + 1) if start == 0 else (start + 1, 1, count)
         f = self.fields
         driving_steps(first_step, first_slot, steps, self.fleet.dt, step_functions(), f.models, f.datas, f.fields,
-                      self.staging, self.constants, buffers[0])  # fmt: skip
+                      f.sizes, self.constants, buffers[0])  # fmt: skip
 
     def deliver(self, start: int, count: int, slot: int, take_chunk) -> None:
         """Each truck's rows of the chunk to ``take_chunk(truck, start, rows, warnings)``."""

@@ -578,3 +578,14 @@ def _solve(factor: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
         for k in range(i + 1, size):
             total -= factor[k, i] * out[k]
         out[i] = total / factor[i, i]
+
+
+@njit(cache=True)
+def truck_constants(constants: tuple, n: int) -> tuple:
+    """:func:`forces`' constants (``mass_rows`` … ``response``) of truck ``n`` alone: its rows of the per-truck
+    arrays, the shared ones (``mass_rows``, ``mass_cols``, ``addresses``) as they are."""
+    c = constants
+    return (
+        c[0], c[1], c[2][n : n + 1], c[3][n : n + 1], c[4][n : n + 1], c[5][n : n + 1], c[6][n : n + 1],
+        c[7][n : n + 1], c[8][n : n + 1], c[9], c[10][n : n + 1], c[11][n : n + 1], c[12][n : n + 1],
+    )  # fmt: skip

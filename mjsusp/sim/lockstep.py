@@ -1,14 +1,15 @@
 """The engine's compiled loops: a chunk of physics steps of a set of trucks, each on its own ``MjData``.
 
-Every step, each truck's position and velocity stages (``mj_step1``), then one call of the mode's compiled forces
-for all the trucks at once, then each truck's acceleration stage and integration (``mj_step2``): the steps of a
-run alone, in the same order on the same numbers, so that a truck's record does not depend on the trucks it
-steps with (bit for bit). The trucks' ``MjData`` arrays are copied in and out of (trucks, ...) staging arrays
-around the forces (:mod:`mjsusp.sim.native`), the layout the force kernels take.
+Each truck in turn takes the chunk's steps: ``mj_step1`` (its position and velocity stages), the mode's compiled
+forces, ``mj_step2`` (its acceleration stage and integration): the steps of a run alone, in the same order on the
+same numbers, so that a truck's record does not depend on the trucks it steps with (bit for bit). The trucks keep
+step with each other chunk by chunk; within a chunk one truck's data stays in the cache while it steps. The
+kernels work in place on the truck's ``MjData`` arrays (:func:`mjsusp.sim.native.view`), on its rows of the
+per-truck constants (:func:`mjsusp.sim.constant_kernel.truck_law`, :func:`mjsusp.sim.kernel.truck_constants`).
 
 Constant speed (:func:`constant_steps`): the command of :mod:`mjsusp.sim.constant_kernel`, the readings filed
 into snapshot rows. The complex model (:func:`driving_steps`): the forces of :mod:`mjsusp.sim.kernel`, then its
-implicit slip on the state MuJoCo reached.
+implicit slip on the state MuJoCo reached. :func:`run_in_lockstep` runs the shares of a batch on threads.
 """
 
 from __future__ import annotations
@@ -21,11 +22,11 @@ import numpy as np
 from numba import njit
 
 from mjsusp.sim import kernel
-from mjsusp.sim.constant_kernel import record, record_and_command
+from mjsusp.sim.constant_kernel import record, record_and_command, truck_law
 from mjsusp.sim.native import (
-    F_ACTUATOR_FORCE,
     F_CTRL,
     F_ENERGY,
+    F_FORCE,
     F_MASS,
     F_QACC,
     F_QFRC,
@@ -38,8 +39,8 @@ from mjsusp.sim.native import (
     STEP2,
     DataFields,
     call_mujoco,
-    load,
-    store,
+    view,
+    view3,
 )
 
 
@@ -51,28 +52,10 @@ def _stage_all(function: int, models: np.ndarray, datas: np.ndarray) -> None:
 
 
 @njit(nogil=True, cache=True)
-def _load_all(fields: np.ndarray, field: int, out: np.ndarray) -> None:
-    """Every truck's MjData array ``field`` into its row of ``out`` (trucks, ...)."""
-    for n in range(out.shape[0]):
-        load(fields[n, field], out[n].reshape(out[n].size))
-
-
-@njit(nogil=True, cache=True)
-def _store_all(values: np.ndarray, fields: np.ndarray, field: int) -> None:
-    """Every truck's row of ``values`` (trucks, ...) into its MjData array ``field``."""
-    for n in range(values.shape[0]):
-        store(values[n].reshape(values[n].size), fields[n, field])
-
-
-@njit(nogil=True, cache=True)
-def _step_and_command(step, functions, models, datas, fields, sens, qacc, ctrl, before, now, damping, acceleration,
-                      law):  # fmt: skip
-    """``mj_step1`` of every truck, its readings filed and its command set (:func:`record_and_command`)."""
-    _stage_all(functions[STEP1], models, datas)
-    _load_all(fields, F_SENSORS, sens)
-    _load_all(fields, F_QACC, qacc)
+def _step_and_command(step, functions, model, data, sens, qacc, ctrl, before, now, damping, acceleration, law):
+    """``mj_step1`` of a truck, its readings filed and its command set (:func:`record_and_command`)."""
+    call_mujoco(functions[STEP1], model, data)
     record_and_command(step, sens, qacc, before, now, acceleration, *law, ctrl, damping)
-    _store_all(ctrl, fields, F_CTRL)
 
 
 @njit(nogil=True, cache=True)
@@ -83,34 +66,35 @@ def constant_steps(
     models: np.ndarray,
     datas: np.ndarray,
     fields: np.ndarray,
-    sens: np.ndarray,
-    qacc: np.ndarray,
-    ctrl: np.ndarray,
+    sizes: np.ndarray,
     buffer: np.ndarray,
     damping: np.ndarray,
     acceleration: np.ndarray,
     law: tuple,
 ) -> None:
     """Steps ``start`` … ``start + count`` of constant-speed trucks, into snapshot rows 0 … ``count`` of ``buffer``
-    (count + 1, trucks, nsensordata + nv) and ``damping`` (count + 1, trucks, 2); ``sens``, ``qacc`` and ``ctrl``
-    are staging arrays (trucks, ...), ``acceleration`` the mask of the sensor columns of the acceleration stage.
+    (count + 1, trucks, nsensordata + nv) and ``damping`` (count + 1, trucks, 2); ``acceleration`` is the mask of
+    the sensor columns of the acceleration stage.
 
     Row 0 (step ``start``'s start) is filed and its command set already; each step's row gets the readings at its
     start, then its accelerations (``qacc``) at the next step's ``mj_step1``; the last row's come from
     ``mj_forward``, so that the next chunk starts at its ``mj_step2``. ``law``:
     :meth:`mjsusp.sim.constant_kernel.Laws.arguments`.
     """
-    for j in range(count):
-        if j:  # at j = 0 the last chunk's end (or the start) has done mj_step1 and set the command
-            _step_and_command(start + j, functions, models, datas, fields, sens, qacc, ctrl, buffer[j - 1],
-                              buffer[j], damping[j], acceleration, law)  # fmt: skip
-        _stage_all(functions[STEP2], models, datas)
-    _step_and_command(start + count, functions, models, datas, fields, sens, qacc, ctrl, buffer[count - 1],
-                      buffer[count], damping[count], acceleration, law)  # fmt: skip
-    _stage_all(functions[FORWARD], models, datas)  # the last row's accelerations, with its command
-    _load_all(fields, F_SENSORS, sens)
-    _load_all(fields, F_QACC, qacc)
-    record(sens, qacc, buffer[count], buffer[count], acceleration)
+    for n in range(models.size):
+        model, data, one = models[n], datas[n], truck_law(law, n)
+        sens, qacc = view(fields[n, F_SENSORS], sizes[F_SENSORS]), view(fields[n, F_QACC], sizes[F_QACC])
+        ctrl = view(fields[n, F_CTRL], sizes[F_CTRL])
+        for j in range(count):
+            if j:  # at j = 0 the last chunk's end (or the start) has done mj_step1 and set the command
+                _step_and_command(start + j, functions, model, data, sens, qacc, ctrl, buffer[j - 1, n : n + 1],
+                                  buffer[j, n : n + 1], damping[j, n : n + 1], acceleration, one)  # fmt: skip
+            call_mujoco(functions[STEP2], model, data)
+        last = buffer[count, n : n + 1]
+        _step_and_command(start + count, functions, model, data, sens, qacc, ctrl, buffer[count - 1, n : n + 1],
+                          last, damping[count, n : n + 1], acceleration, one)  # fmt: skip
+        call_mujoco(functions[FORWARD], model, data)  # the last row's accelerations, with its command
+        record(sens, qacc, last, last, acceleration)
 
 
 @njit(nogil=True, cache=True)
@@ -123,38 +107,27 @@ def driving_steps(
     models: np.ndarray,
     datas: np.ndarray,
     fields: np.ndarray,
-    staging: tuple,
+    sizes: np.ndarray,
     constants: tuple,
     buffer: np.ndarray,
 ) -> None:
     """Physics steps ``first_step`` … ``first_step + count − 1`` of complex-model trucks (each ``MjData`` forwarded
-    at its start), each step's records into ``buffer[first_slot + j]`` (trucks, ncolumns).
-
-    ``staging``: the (trucks, ...) arrays of qpos, qvel, qacc, sensordata, energy, M, ctrl, qfrc_applied,
-    xfrc_applied and actuator_force; ``constants``: :meth:`mjsusp.sim.fleet.Fleet.constants` of these trucks.
-    """
-    qpos, qvel, qacc, sens, energy, mass, ctrl, qfrc, xfrc, actuator_force = staging
-    addresses, state, patches, response = constants[9], constants[10], constants[11], constants[12]
-    for j in range(count):
-        rows = buffer[first_slot + j]
-        _stage_all(functions[STEP1], models, datas)
-        _load_all(fields, F_QPOS, qpos)
-        _load_all(fields, F_QVEL, qvel)
-        _load_all(fields, F_SENSORS, sens)
-        _load_all(fields, F_ENERGY, energy)
-        _load_all(fields, F_MASS, mass)
-        kernel.forces(first_step + j, dt, qpos, qvel, sens, energy, mass, *constants, ctrl, qfrc, xfrc, rows)
-        _store_all(ctrl, fields, F_CTRL)
-        _store_all(qfrc, fields, F_QFRC)
-        _store_all(xfrc, fields, F_XFRC)
-        _stage_all(functions[STEP2], models, datas)
-        _load_all(fields, F_QPOS, qpos)
-        _load_all(fields, F_QVEL, qvel)
-        _load_all(fields, F_QACC, qacc)
-        _load_all(fields, F_ACTUATOR_FORCE, actuator_force)
-        kernel.finish(dt, qpos, qvel, qacc, actuator_force, patches, response, state, addresses, rows)
-        _store_all(qpos, fields, F_QPOS)
-        _store_all(qvel, fields, F_QVEL)
+    at its start), each step's records into ``buffer[first_slot + j]`` (trucks, ncolumns). ``constants``:
+    :meth:`mjsusp.sim.fleet.Fleet.constants` of these trucks."""
+    for n in range(models.size):
+        model, data, one = models[n], datas[n], kernel.truck_constants(constants, n)
+        addresses, state, patches, response = one[9], one[10], one[11], one[12]
+        qpos, qvel = view(fields[n, F_QPOS], sizes[F_QPOS]), view(fields[n, F_QVEL], sizes[F_QVEL])
+        qacc, sens = view(fields[n, F_QACC], sizes[F_QACC]), view(fields[n, F_SENSORS], sizes[F_SENSORS])
+        energy, mass = view(fields[n, F_ENERGY], sizes[F_ENERGY]), view(fields[n, F_MASS], sizes[F_MASS])
+        ctrl, qfrc = view(fields[n, F_CTRL], sizes[F_CTRL]), view(fields[n, F_QFRC], sizes[F_QFRC])
+        xfrc, actuator_force = view3(fields[n, F_XFRC], sizes[F_XFRC], 6), view(fields[n, F_FORCE], sizes[F_FORCE])
+        for j in range(count):
+            rows = buffer[first_slot + j, n : n + 1]
+            call_mujoco(functions[STEP1], model, data)
+            kernel.forces(first_step + j, dt, qpos, qvel, sens, energy, mass, *one, ctrl, qfrc, xfrc, rows)
+            call_mujoco(functions[STEP2], model, data)
+            kernel.finish(dt, qpos, qvel, qacc, actuator_force, patches, response, state, addresses, rows)
 
 
 # ------------------------------------------------------------------------------------------------ the driver

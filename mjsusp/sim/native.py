@@ -26,7 +26,7 @@ from numba.extending import intrinsic
 FIELDS = (
     "qpos", "qvel", "qacc", "ctrl", "qfrc_applied", "xfrc_applied", "sensordata", "energy", "M", "actuator_force",
 )  # fmt: skip
-(F_QPOS, F_QVEL, F_QACC, F_CTRL, F_QFRC, F_XFRC, F_SENSORS, F_ENERGY, F_MASS, F_ACTUATOR_FORCE) = range(len(FIELDS))
+(F_QPOS, F_QVEL, F_QACC, F_CTRL, F_QFRC, F_XFRC, F_SENSORS, F_ENERGY, F_MASS, F_FORCE) = range(len(FIELDS))
 
 
 @functools.lru_cache(maxsize=1)
@@ -76,19 +76,15 @@ def _doubles(typingctx, address):
 
 
 @njit(nogil=True, cache=True)
-def load(address: int, out: np.ndarray) -> None:
-    """Copy ``out.size`` float64 values from ``address`` into the 1-D array ``out``."""
-    source = carray(_doubles(address), out.size)
-    for i in range(out.size):
-        out[i] = source[i]
+def view(address: int, columns: int) -> np.ndarray:
+    """The ``columns`` float64 values at ``address`` as a (1, columns) array (a truck's row, in place)."""
+    return carray(_doubles(address), (1, columns))
 
 
 @njit(nogil=True, cache=True)
-def store(values: np.ndarray, address: int) -> None:
-    """Copy the 1-D array ``values`` to ``address``."""
-    target = carray(_doubles(address), values.size)
-    for i in range(values.size):
-        target[i] = values[i]
+def view3(address: int, rows: int, columns: int) -> np.ndarray:
+    """The values at ``address`` as a (1, rows, columns) array (e.g. ``xfrc_applied``, in place)."""
+    return carray(_doubles(address), (1, rows, columns))
 
 
 class DataFields:
@@ -102,6 +98,11 @@ class DataFields:
         self.models = np.array([model._address for model in models], dtype=np.int64)
         self.datas = np.array([data._address for data in datas], dtype=np.int64)
         self.fields = np.array([[getattr(data, name).ctypes.data for name in FIELDS] for data in datas], dtype=np.int64)
+        #: each field's size (its values; ``xfrc_applied``'s rows, of 6), the same for every truck of one layout
+        self.sizes = np.array([getattr(datas[0], name).shape[0] for name in FIELDS], dtype=np.int64)
+        for data in datas:
+            if [getattr(data, name).shape[0] for name in FIELDS] != list(self.sizes):
+                raise ValueError("the trucks' models do not share one layout")
         for name in FIELDS:  # the loops read them as contiguous float64 arrays
             for data in datas:
                 array = getattr(data, name)
