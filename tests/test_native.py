@@ -105,16 +105,16 @@ class _CountingShare(Share):
             return [0]
 
     def __init__(self) -> None:
-        super().__init__(0, self._Fields(), [(np.full((6, 1, 1), -1.0),) for _ in range(2)])
+        super().__init__(0, self._Fields(), [(np.full((1, 6, 1), -1.0),) for _ in range(2)])
         self.stepped: list[int] = []
 
     def step(self, start: int, count: int, buffers: tuple[np.ndarray, ...]) -> None:
         first = 0 if start == 0 else 1
-        buffers[0][first : count + 1, 0, 0] = np.arange(start + first, start + count + 1)
+        buffers[0][0, first : count + 1, 0] = np.arange(start + first, start + count + 1)
         self.stepped.append(start)
 
     def deliver(self, start: int, count: int, slot: int, take_chunk) -> None:
-        take_chunk(start, self.buffers[slot][0][: count + 1, 0, 0].copy())
+        take_chunk(start, self.buffers[slot][0][0, : count + 1, 0].copy())
 
 
 def test_lockstep_hands_on_every_chunk_in_order_with_the_last_row_carried_across_the_two_buffers():

@@ -92,8 +92,8 @@ class ConstantShare(Share):
         # a snapshot: the readings at a step's start, then the step's accelerations; beside it, a semi-active law's
         # damper coefficients (front, rear) over its step
         buffers = [
-            (np.empty((chunk_steps + 1, len(datas), models[0].nsensordata + models[0].nv)),
-             np.zeros((chunk_steps + 1, len(datas), 2)))
+            (np.empty((len(datas), chunk_steps + 1, models[0].nsensordata + models[0].nv)),
+             np.zeros((len(datas), chunk_steps + 1, 2)))
             for _ in range(2)
         ]  # fmt: skip
         super().__init__(first, f, buffers)
@@ -107,8 +107,10 @@ class ConstantShare(Share):
         sens[:] = [data.sensordata for data in datas]
         # the run starts at rest: no earlier velocity than the first
         snapshots, damping = self.buffers[0]
-        constant_kernel.command(0, sens, sens.copy(), *self.law, commands, damping[0])
-        for model, data, ctrl, row in zip(models, datas, commands, snapshots[0]):
+        first_damping = np.zeros((len(datas), 2))
+        constant_kernel.command(0, sens, sens.copy(), *self.law, commands, first_damping)
+        damping[:, 0] = first_damping
+        for model, data, ctrl, row in zip(models, datas, commands, snapshots[:, 0]):
             data.ctrl[:] = ctrl
             mujoco.mj_forward(model, data)  # with the first command: the first snapshot complete
             row[:] = np.concatenate([data.sensordata, data.qacc])
@@ -125,7 +127,7 @@ class ConstantShare(Share):
         snapshots, damping = self.buffers[slot]
         for n, (run, warnings) in enumerate(zip(self.runs, self.warnings[slot])):
             semi_active = run.law.semi_active is not None
-            chunk = Chunk(start, snapshots[: count + 1, n], damping=damping[: count + 1, n] if semi_active else None)
+            chunk = Chunk(start, snapshots[n, : count + 1], damping=damping[n, : count + 1] if semi_active else None)
             take_chunk(self.first + n, chunk, warnings)
 
     def energy_end(self) -> list[float]:

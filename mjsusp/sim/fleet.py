@@ -225,11 +225,11 @@ class Fleet:
 
 class DrivingShare(Share):
     """The trucks ``select`` of a fleet that one thread steps (:func:`mjsusp.sim.lockstep.run_in_lockstep`), each on
-    its ``MjData`` (started and forwarded), their records in (chunk_steps + 1, trucks, row_width) buffers."""
+    its ``MjData`` (started and forwarded), their records in (trucks, chunk_steps + 1, row_width) buffers."""
 
     def __init__(self, fleet: Fleet, select: slice, datas: Sequence[mujoco.MjData], chunk_steps: int) -> None:
         fields = DataFields([tm.model for tm in fleet.truck_models[select]], datas)
-        buffers = [(np.zeros((chunk_steps + 1, len(datas), fleet.row_width)),) for _ in range(2)]
+        buffers = [(np.zeros((len(datas), chunk_steps + 1, fleet.row_width)),) for _ in range(2)]
         super().__init__(select.start, fields, buffers)
         self.fleet = fleet
         self.constants = fleet.constants(select)
@@ -246,7 +246,7 @@ class DrivingShare(Share):
         """Each truck's rows of the chunk to ``take_chunk(truck, start, rows, warnings)``."""
         (rows,) = self.buffers[slot]
         for n, warnings in enumerate(self.warnings[slot]):
-            take_chunk(self.first + n, start, rows[: count + 1, n], warnings)
+            take_chunk(self.first + n, start, rows[n, : count + 1], warnings)
 
 
 def step_fleet(fleet: Fleet, datas: Sequence[mujoco.MjData], nstep: int, chunk_steps: int, nthread: int,

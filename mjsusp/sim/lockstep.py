@@ -73,7 +73,7 @@ def constant_steps(
     law: tuple,
 ) -> None:
     """Steps ``start`` … ``start + count`` of constant-speed trucks, into snapshot rows 0 … ``count`` of ``buffer``
-    (count + 1, trucks, nsensordata + nv) and ``damping`` (count + 1, trucks, 2); ``acceleration`` is the mask of
+    (trucks, count + 1, nsensordata + nv) and ``damping`` (trucks, count + 1, 2); ``acceleration`` is the mask of
     the sensor columns of the acceleration stage.
 
     Row 0 (step ``start``'s start) is filed and its command set already; each step's row gets the readings at its
@@ -87,12 +87,12 @@ def constant_steps(
         ctrl = view(fields[n, F_CTRL], sizes[F_CTRL])
         for j in range(count):
             if j:  # at j = 0 the last chunk's end (or the start) has done mj_step1 and set the command
-                _step_and_command(start + j, functions, model, data, sens, qacc, ctrl, buffer[j - 1, n : n + 1],
-                                  buffer[j, n : n + 1], damping[j, n : n + 1], acceleration, one)  # fmt: skip
+                _step_and_command(start + j, functions, model, data, sens, qacc, ctrl, buffer[n, j - 1 : j],
+                                  buffer[n, j : j + 1], damping[n, j : j + 1], acceleration, one)  # fmt: skip
             call_mujoco(functions[STEP2], model, data)
-        last = buffer[count, n : n + 1]
-        _step_and_command(start + count, functions, model, data, sens, qacc, ctrl, buffer[count - 1, n : n + 1],
-                          last, damping[count, n : n + 1], acceleration, one)  # fmt: skip
+        last = buffer[n, count : count + 1]
+        _step_and_command(start + count, functions, model, data, sens, qacc, ctrl, buffer[n, count - 1 : count],
+                          last, damping[n, count : count + 1], acceleration, one)  # fmt: skip
         call_mujoco(functions[FORWARD], model, data)  # the last row's accelerations, with its command
         record(sens, qacc, last, last, acceleration)
 
@@ -112,8 +112,8 @@ def driving_steps(
     buffer: np.ndarray,
 ) -> None:
     """Physics steps ``first_step`` … ``first_step + count − 1`` of complex-model trucks (each ``MjData`` forwarded
-    at its start), each step's records into ``buffer[first_slot + j]`` (trucks, ncolumns). ``constants``:
-    :meth:`mjsusp.sim.fleet.Fleet.constants` of these trucks."""
+    at its start), each step's records into row ``first_slot + j`` of ``buffer`` (trucks, rows, ncolumns).
+    ``constants``: :meth:`mjsusp.sim.fleet.Fleet.constants` of these trucks."""
     for n in range(models.size):
         model, data, one = models[n], datas[n], kernel.truck_constants(constants, n)
         addresses, state, patches, response = one[9], one[10], one[11], one[12]
@@ -123,7 +123,7 @@ def driving_steps(
         ctrl, qfrc = view(fields[n, F_CTRL], sizes[F_CTRL]), view(fields[n, F_QFRC], sizes[F_QFRC])
         xfrc, actuator_force = view3(fields[n, F_XFRC], sizes[F_XFRC], 6), view(fields[n, F_FORCE], sizes[F_FORCE])
         for j in range(count):
-            rows = buffer[first_slot + j, n : n + 1]
+            rows = buffer[n, first_slot + j : first_slot + j + 1]
             call_mujoco(functions[STEP1], model, data)
             kernel.forces(first_step + j, dt, qpos, qvel, sens, energy, mass, *one, ctrl, qfrc, xfrc, rows)
             call_mujoco(functions[STEP2], model, data)
@@ -137,8 +137,9 @@ class Share:
     """Trucks that one thread steps, each on its own ``MjData`` (:class:`mjsusp.sim.native.DataFields`), into two
     sets of chunk buffers by turns, so that one chunk's records are handed on while the next is stepped.
 
-    ``first`` is its first truck's index in the whole batch; ``buffers``, two tuples of (chunk_steps + 1, trucks,
-    ...) arrays. A subclass implements :meth:`step` (the compiled chunk into one tuple) and :meth:`deliver`.
+    ``first`` is its first truck's index in the whole batch; ``buffers``, two tuples of (trucks, chunk_steps + 1,
+    ...) arrays (a truck's rows contiguous, as it steps them). A subclass implements :meth:`step` (the compiled
+    chunk into one tuple) and :meth:`deliver`.
     """
 
     def __init__(self, first: int, fields: DataFields, buffers: list[tuple[np.ndarray, ...]]) -> None:
@@ -151,7 +152,7 @@ class Share:
         last row, carried over from the other buffers; then each truck's count of MuJoCo's warnings."""
         if self._last is not None:
             for now, then in zip(self.buffers[slot], self.buffers[self._last[0]]):
-                now[0] = then[self._last[1]]
+                now[:, 0] = then[:, self._last[1]]
         self.step(start, count, self.buffers[slot])
         self._last = (slot, count)
         self.warnings[slot] = self.fields.warnings()
