@@ -100,6 +100,7 @@ class ConstantShare(Share):
         self.law = Laws([r.law for r in self.runs], [_slack_tires(r) for r in self.runs],
                         [r.road_start for r in self.runs]).arguments()  # fmt: skip
         self.acceleration = _acceleration_columns(models[0])
+        self.staging = (f.staging("sensordata"), f.staging("qacc"), f.staging("ctrl"))
         for run, model, data in zip(self.runs, models, datas):
             _initial_state(run, model, data)
             mujoco.mj_step1(model, data)
@@ -119,7 +120,7 @@ class ConstantShare(Share):
     def step(self, start: int, count: int, buffers: tuple[np.ndarray, ...]) -> None:
         """Steps ``start`` … ``start + count`` into the snapshot rows 0 … ``count``."""
         f = self.fields
-        constant_steps(start, count, step_functions(), f.models, f.datas, f.fields, f.sizes, *buffers,
+        constant_steps(start, count, step_functions(), f.models, f.datas, f.fields, f.sizes, self.staging, *buffers,
                        self.acceleration, self.law)  # fmt: skip
 
     def deliver(self, start: int, count: int, slot: int, take_chunk) -> None:

@@ -1,15 +1,17 @@
 """The engine's compiled loops: a chunk of physics steps of a set of trucks, each on its own ``MjData``.
 
-Each truck in turn takes the chunk's steps: ``mj_step1`` (its position and velocity stages), the mode's compiled
-forces, ``mj_step2`` (its acceleration stage and integration): the steps of a run alone, in the same order on the
-same numbers, so that a truck's record does not depend on the trucks it steps with (bit for bit). The trucks keep
-step with each other chunk by chunk; within a chunk one truck's data stays in the cache while it steps. The
-kernels work in place on the truck's ``MjData`` arrays (:func:`mjsusp.sim.native.view`), on its rows of the
-per-truck constants (:func:`mjsusp.sim.constant_kernel.truck_law`, :func:`mjsusp.sim.kernel.truck_constants`).
+Every step of a truck is ``mj_step1`` (its position and velocity stages), the mode's compiled forces, ``mj_step2``
+(its acceleration stage and integration): the steps of a run alone, in the same order on the same numbers, so
+that a truck's record does not depend on the trucks it steps with (bit for bit). The trucks keep step with each
+other chunk by chunk; within a chunk the two modes order the work as measured fastest.
 
-Constant speed (:func:`constant_steps`): the command of :mod:`mjsusp.sim.constant_kernel`, the readings filed
-into snapshot rows. The complex model (:func:`driving_steps`): the forces of :mod:`mjsusp.sim.kernel`, then its
-implicit slip on the state MuJoCo reached. :func:`run_in_lockstep` runs the shares of a batch on threads.
+Constant speed (:func:`constant_steps`): a step at a time for every truck, the command of
+:mod:`mjsusp.sim.constant_kernel` in one call for all of them on (trucks, ...) copies of their sensors (its work a
+truck is small, so one call's cost is shared), the readings filed into snapshot rows. The complex model
+(:func:`driving_steps`): each truck in turn through the chunk, its data staying in the cache, the forces of
+:mod:`mjsusp.sim.kernel` working in place on its ``MjData`` arrays (:func:`mjsusp.sim.native.view`) and its rows
+of the fleet's constants (:func:`mjsusp.sim.kernel.truck_constants`), then the implicit slip on the state MuJoCo
+reached. :func:`run_in_lockstep` runs the shares of a batch on threads.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from mjsusp.sim import kernel
-from mjsusp.sim.constant_kernel import record, record_and_command, truck_law
+from mjsusp.sim.constant_kernel import record, record_and_command
 from mjsusp.sim.native import (
     F_CTRL,
     F_ENERGY,
@@ -52,10 +54,22 @@ def _stage_all(function: int, models: np.ndarray, datas: np.ndarray) -> None:
 
 
 @njit(nogil=True, cache=True)
-def _step_and_command(step, functions, model, data, sens, qacc, ctrl, before, now, damping, acceleration, law):
-    """``mj_step1`` of a truck, its readings filed and its command set (:func:`record_and_command`)."""
-    call_mujoco(functions[STEP1], model, data)
+def _load_all(fields: np.ndarray, field: int, size: int, out: np.ndarray) -> None:
+    """Every truck's MjData array ``field`` (``size`` values) into its row of ``out`` (trucks, size)."""
+    for n in range(out.shape[0]):
+        out[n] = view(fields[n, field], size)[0]
+
+
+@njit(nogil=True, cache=True)
+def _step_and_command(step, functions, models, datas, fields, sizes, sens, qacc, ctrl, before, now, damping,
+                      acceleration, law):  # fmt: skip
+    """``mj_step1`` of every truck, its readings filed and its command set (:func:`record_and_command`)."""
+    _stage_all(functions[STEP1], models, datas)
+    _load_all(fields, F_SENSORS, sizes[F_SENSORS], sens)
+    _load_all(fields, F_QACC, sizes[F_QACC], qacc)
     record_and_command(step, sens, qacc, before, now, acceleration, *law, ctrl, damping)
+    for n in range(models.size):
+        view(fields[n, F_CTRL], sizes[F_CTRL])[0] = ctrl[n]
 
 
 @njit(nogil=True, cache=True)
@@ -67,34 +81,34 @@ def constant_steps(
     datas: np.ndarray,
     fields: np.ndarray,
     sizes: np.ndarray,
+    staging: tuple,
     buffer: np.ndarray,
     damping: np.ndarray,
     acceleration: np.ndarray,
     law: tuple,
 ) -> None:
     """Steps ``start`` … ``start + count`` of constant-speed trucks, into snapshot rows 0 … ``count`` of ``buffer``
-    (trucks, count + 1, nsensordata + nv) and ``damping`` (trucks, count + 1, 2); ``acceleration`` is the mask of
-    the sensor columns of the acceleration stage.
+    (trucks, count + 1, nsensordata + nv) and ``damping`` (trucks, count + 1, 2); ``staging``: (trucks, ...)
+    arrays of sensordata, qacc and ctrl for the command, which takes every truck's step at once; ``acceleration``
+    is the mask of the sensor columns of the acceleration stage.
 
     Row 0 (step ``start``'s start) is filed and its command set already; each step's row gets the readings at its
     start, then its accelerations (``qacc``) at the next step's ``mj_step1``; the last row's come from
     ``mj_forward``, so that the next chunk starts at its ``mj_step2``. ``law``:
     :meth:`mjsusp.sim.constant_kernel.Laws.arguments`.
     """
-    for n in range(models.size):
-        model, data, one = models[n], datas[n], truck_law(law, n)
-        sens, qacc = view(fields[n, F_SENSORS], sizes[F_SENSORS]), view(fields[n, F_QACC], sizes[F_QACC])
-        ctrl = view(fields[n, F_CTRL], sizes[F_CTRL])
-        for j in range(count):
-            if j:  # at j = 0 the last chunk's end (or the start) has done mj_step1 and set the command
-                _step_and_command(start + j, functions, model, data, sens, qacc, ctrl, buffer[n, j - 1 : j],
-                                  buffer[n, j : j + 1], damping[n, j : j + 1], acceleration, one)  # fmt: skip
-            call_mujoco(functions[STEP2], model, data)
-        last = buffer[n, count : count + 1]
-        _step_and_command(start + count, functions, model, data, sens, qacc, ctrl, buffer[n, count - 1 : count],
-                          last, damping[n, count : count + 1], acceleration, one)  # fmt: skip
-        call_mujoco(functions[FORWARD], model, data)  # the last row's accelerations, with its command
-        record(sens, qacc, last, last, acceleration)
+    sens, qacc, ctrl = staging
+    for j in range(count):
+        if j:  # at j = 0 the last chunk's end (or the start) has done mj_step1 and set the command
+            _step_and_command(start + j, functions, models, datas, fields, sizes, sens, qacc, ctrl,
+                              buffer[:, j - 1], buffer[:, j], damping[:, j], acceleration, law)  # fmt: skip
+        _stage_all(functions[STEP2], models, datas)
+    _step_and_command(start + count, functions, models, datas, fields, sizes, sens, qacc, ctrl,
+                      buffer[:, count - 1], buffer[:, count], damping[:, count], acceleration, law)  # fmt: skip
+    _stage_all(functions[FORWARD], models, datas)  # the last row's accelerations, with its command
+    _load_all(fields, F_SENSORS, sizes[F_SENSORS], sens)
+    _load_all(fields, F_QACC, sizes[F_QACC], qacc)
+    record(sens, qacc, buffer[:, count], buffer[:, count], acceleration)
 
 
 @njit(nogil=True, cache=True)
