@@ -159,7 +159,11 @@ class Fleet:
         for i, tm in enumerate(self.truck_models):
             self.roads[i, : tm.road_z.size] = tm.road_z
             self.roads[i, tm.road_z.size :] = tm.road_z[-1]
-        self.gains = np.stack([np.stack([law.K, law.K_previous]) for law in self.laws])
+        used = np.zeros(model.nsensordata, dtype=bool)  # the sensor columns some truck's law reads
+        for law in self.laws:
+            used |= (law.K != 0.0).any(axis=0) | (law.K_previous != 0.0).any(axis=0)
+        self.gain_columns = np.flatnonzero(used).astype(np.int64)
+        self.gains = np.stack([np.stack([law.K[:, used], law.K_previous[:, used]]) for law in self.laws])
         self.road_gain = np.stack([law.gain[:, [2, 6]] for law in self.laws])
         self.levelling = np.stack([_levelling(law) for law in self.laws])
         # the sparse mass matrix's entries as (row, column) pairs
@@ -213,7 +217,7 @@ class Fleet:
         """The kernel's per-truck arrays of the trucks ``select`` (views: the kernel's updates of the state are the
         fleet's)."""
         return (
-            self.mass_rows, self.mass_cols, self.gains[select], self.previous_sensors[select],
+            self.mass_rows, self.mass_cols, self.gains[select], self.gain_columns, self.previous_sensors[select],
             self.road_gain[select], self.levelling[select], self.params[select], self.maps[select],
             self.roads[select], self.addresses, self.state[select], self.patches[select], self.response[select],
         )  # fmt: skip

@@ -212,6 +212,7 @@ def forces(
     mass_rows: np.ndarray,
     mass_cols: np.ndarray,
     gains: np.ndarray,
+    gain_columns: np.ndarray,
     previous_sensors: np.ndarray,
     road_gain: np.ndarray,
     levelling: np.ndarray,
@@ -229,7 +230,8 @@ def forces(
 ) -> None:
     """Every force of step ``step`` for each truck (after ``mj_step1``), and the step's record row.
 
-    ``gains`` (N, 2, nu, ns): the law's K and K_previous (u = K·s_k + K_prev·s_k−1 + road terms);
+    ``gains`` (N, 2, nu, ncolumns): the law's K and K_previous (u = K·s_k + K_prev·s_k−1 + road terms) on the sensor
+    columns ``gain_columns``, those that some truck's law reads (the others' gains are 0);
     ``levelling`` (N, 2, 3): G_i and G_v of the trucks with integral action (the module's docstring); ``mass``
     (N, nM): MuJoCo's sparse M, whose entry k is (``mass_rows[k]``, ``mass_cols[k]``); ``maps`` (N, 3, m): the
     engine map's speeds and torques and the gear ratios; ``roads`` (N, nroad): each truck's road heights;
@@ -262,11 +264,11 @@ def forces(
         z_r, slope_r = _road(p, road, s[a[I_POS_R]])
         for u in range(nu):
             total = 0.0
-            for k in range(ns):
-                total += gains[n, 0, u, k] * s[k]
+            for c in range(gain_columns.size):
+                total += gains[n, 0, u, c] * s[gain_columns[c]]
             term = 0.0
-            for k in range(ns):
-                term += gains[n, 1, u, k] * previous_sensors[n, k]
+            for c in range(gain_columns.size):
+                term += gains[n, 1, u, c] * previous_sensors[n, gain_columns[c]]
             ctrl[n, u] = total + term
         zf, zr = z_f + p[P_REST], z_r + p[P_REST]
         ctrl[n, a[I_ACTUATOR_F]] += road_gain[n, 0, 0] * zf + road_gain[n, 0, 1] * zr
@@ -583,9 +585,9 @@ def _solve(factor: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 @njit(cache=True)
 def truck_constants(constants: tuple, n: int) -> tuple:
     """:func:`forces`' constants (``mass_rows`` … ``response``) of truck ``n`` alone: its rows of the per-truck
-    arrays, the shared ones (``mass_rows``, ``mass_cols``, ``addresses``) as they are."""
+    arrays, the shared ones (``mass_rows``, ``mass_cols``, ``gain_columns``, ``addresses``) as they are."""
     c = constants
     return (
-        c[0], c[1], c[2][n : n + 1], c[3][n : n + 1], c[4][n : n + 1], c[5][n : n + 1], c[6][n : n + 1],
-        c[7][n : n + 1], c[8][n : n + 1], c[9], c[10][n : n + 1], c[11][n : n + 1], c[12][n : n + 1],
+        c[0], c[1], c[2][n : n + 1], c[3], c[4][n : n + 1], c[5][n : n + 1], c[6][n : n + 1], c[7][n : n + 1],
+        c[8][n : n + 1], c[9][n : n + 1], c[10], c[11][n : n + 1], c[12][n : n + 1], c[13][n : n + 1],
     )  # fmt: skip
