@@ -33,7 +33,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from mjsusp import driving, sim
-from mjsusp.errors import SimulationDiverged
+from mjsusp.errors import InputError, SimulationDiverged
 from mjsusp.road import Road
 from mjsusp.sim import *  # noqa: F403 (the simulation's public names, which scripts import from here)
 from mjsusp.sim.checks import envelope_violations, raise_first
@@ -61,6 +61,7 @@ __all__ = [
     "simulate_driving",
     "simulate_many",
     "simulate_prepared",
+    "simulate_prepared_many",
     "even_batches",
 ]
 
@@ -142,6 +143,32 @@ def simulate_many(specs: Sequence[RunSpec], nthread: int = 0, progress: bool | N
         for i, result in zip(indices, _simulate_batch(runs, nthread, progress)):
             results[i] = result
     return results  # type: ignore[return-value]
+
+
+def simulate_prepared_many(
+    runs: Sequence[PreparedRun], nthread: int = 0, progress: bool | None = None
+) -> list[RunResult]:
+    """Step prepared runs (:func:`mjsusp.sim.prepare.prepare`) together, as one batch of :func:`simulate_many`, on
+    ``nthread`` threads (0: all CPUs); results in their order, each bit-identical to its run alone.
+
+    Raises
+    ------
+    ValueError
+        If the runs cannot be stepped together (constant-speed runs of other roads, speeds, durations, steps or
+        modes; complex-model runs of other step counts or steps): the first that differs is named.
+    """
+    runs = list(runs)
+    if not runs:
+        return []
+    key = _batch_key(runs[0].spec)
+    for index, run in enumerate(runs):
+        if _batch_key(run.spec) != key:
+            raise InputError(
+                f"run {index} cannot be stepped with run 0 (its road, speed, duration, step or mode differ)"
+            )
+    if runs[0].driving:
+        return _simulate_driving_batch(runs, nthread, progress)
+    return _simulate_batch(runs, nthread, progress)
 
 
 def _simulate_batch(runs: list[PreparedRun], nthread: int, progress: bool | None) -> list[RunResult]:

@@ -32,7 +32,7 @@ import mujoco
 import numpy as np
 
 from mjsusp.mjcf import TruckModel, exported_spec
-from mjsusp.rollout import RunSpec, _simulate_driving_batch, prepare, simulate, simulate_driving, simulate_many
+from mjsusp.rollout import RunSpec, prepare, simulate, simulate_many, simulate_prepared_many
 
 CARGOS = (0.0, 4500.0, 9000.0, 13500.0, 18000.0)
 
@@ -97,14 +97,7 @@ def main() -> None:
         specs = [dataclasses.replace(base, duration=4.0, seed=i, cargo=CARGOS[i % len(CARGOS)]) for i in range(n)]
         runs = [prepare(spec) for spec in specs]  # compiling each run's model (~40 ms) is not the loop's cost
         for threads in (1, 2):
-
-            def stepped(runs=runs, threads=threads) -> None:
-                if len(runs) == 1:
-                    simulate_driving(runs[0], progress=False)
-                else:
-                    _simulate_driving_batch(runs, threads, progress=False)
-
-            wall = best(stepped, args.repeat)
+            wall = best(lambda runs=runs, threads=threads: simulate_prepared_many(runs, threads, False), args.repeat)
             per = wall / (n * specs[0].nstep)
             print(f"  N = {n:3d}, {threads} thread{'s' if threads > 1 else ' '}: {per * 1e6:6.2f} us   "
                   f"ratio {raw_nonlinear / per:.2f}")  # fmt: skip

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from mjsusp.errors import SimulationDiverged
-from mjsusp.rollout import RunSpec, _simulate_batch, prepare, simulate, simulate_many
+from mjsusp.rollout import RunSpec, _simulate_batch, prepare, simulate, simulate_many, simulate_prepared_many
 from mjsusp.sim.checks import mujoco_warnings_collected
 from mjsusp.sim.lockstep import Share, _stage_all, run_in_lockstep, shares_of
 from mjsusp.sim.native import F_QVEL, F_XFRC, FIELDS, STEP1, STEP2, DataFields, step_functions, view, view3
@@ -134,3 +134,14 @@ def test_a_failing_recorder_stops_the_stepping_after_the_chunk_in_flight():
     with pytest.raises(RuntimeError, match="recorder failed at 0"):
         run_in_lockstep([share], 50, 5, fail)
     assert share.stepped == [0, 5]  # the first chunk, and the one stepping while it was handed on
+
+
+def test_prepared_runs_stepped_together_are_each_run_alone_and_a_mixed_batch_is_refused():
+    specs = [RunSpec(controller="passive", cargo=m, road="iso-C", duration=0.5, seed=1) for m in (0.0, 18000.0)]
+    runs = [prepare(spec) for spec in specs]
+    for spec, together in zip(specs, simulate_prepared_many(runs, 2, False)):
+        np.testing.assert_array_equal(together.trace, simulate(spec, progress=False).trace)
+    other = prepare(dataclasses.replace(specs[0], duration=0.6))
+    with pytest.raises(ValueError, match="run 1 cannot be stepped with run 0"):
+        simulate_prepared_many([runs[0], other])
+    assert simulate_prepared_many([]) == []
