@@ -97,6 +97,13 @@ ACCELERATION_SENSORS = (
 )
 
 
+#: The truck's sensors that no rollout reads, there for the viewer and for scripts (a rollout's model leaves them out)
+VIEWER_SENSORS = (
+    "chassis_velocimeter", "chassis_gyro", "chassis_pos", "chassis_quat", "chassis_linvel", "mount_front_linvel",
+    "mount_rear_linvel",
+)  # fmt: skip
+
+
 def scene_path() -> Path:
     """The template scene, ``assets/mjcf/scene.xml``."""
     return assets_dir() / "mjcf" / "scene.xml"
@@ -112,7 +119,7 @@ def build_spec(
     hub_drop: float = DEFAULT_HUB_DROP,
     damping: str = "joint",
     tire_forces: str = "actuator",
-    acceleration_sensors: bool = True,
+    rollout_sensors: bool = False,
     energy: bool = True,
     visuals: bool = True,
 ) -> mujoco.MjSpec:
@@ -145,9 +152,10 @@ def build_spec(
         ``"actuator"``: the tire actuators act along world z (the linear and limited modes). ``"applied"``: they
         are inert (zero gain and bias) and the complex model (:mod:`mjsusp.driving`) applies the tire's normal
         and longitudinal forces in the road's frame to the wheels itself.
-    acceleration_sensors : bool
-        False leaves out the accelerometers and frame-acceleration sensors, for a rollout that reads the
-        accelerations from ``qacc``: their ``mj_rnePostConstraint`` is ~0.3 of ~2.7 µs a step. Nothing else moves.
+    rollout_sensors : bool
+        True keeps only the sensors a rollout reads: without the accelerometers and frame-acceleration sensors (a
+        rollout takes the accelerations from ``qacc``; their ``mj_rnePostConstraint`` is ~0.3 of ~2.7 µs a step)
+        and without :data:`VIEWER_SENSORS` (~0.1 µs). Nothing else moves.
     energy : bool
         False leaves MuJoCo's energy (``<flag energy>``) off: ``data.energy`` is then computed only where a run
         asks for it (``mj_energyPos``, ``mj_energyVel``), not at every step (~0.1 µs).
@@ -172,8 +180,9 @@ def build_spec(
         # its step bit for bit without forming D (~0.4 µs of ~3.2 a step)
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
         spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
-    if not acceleration_sensors:
-        for sensor in [sensor for sensor in spec.sensors if sensor.type in ACCELERATION_SENSORS]:
+    if rollout_sensors:
+        unread = [s for s in spec.sensors if s.type in ACCELERATION_SENSORS or s.name in VIEWER_SENSORS]
+        for sensor in unread:
             spec.delete(sensor)
     if not energy:
         spec.option.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_ENERGY)
@@ -193,15 +202,16 @@ def build_spec(
 @functools.lru_cache(maxsize=2)
 def _template(visuals: bool) -> mujoco.MjSpec:
     """The template scene as loaded (copied for each model: a spec is edited in place); without ``visuals``, every
-    geom but the road's (which :func:`heightfield_profile` reads) and every texture taken out."""
+    geom but the road's (which :func:`heightfield_profile` reads), every texture, camera and light taken out (MuJoCo
+    places the cameras and lights at every step: ~0.07 µs)."""
     spec = mujoco.MjSpec.from_file(str(scene_path()))
     if not visuals:
         for geom in [geom for geom in spec.geoms if geom.name != "road"]:
             spec.delete(geom)
         for material in spec.materials:
             material.textures = [""] * len(material.textures)
-        for texture in list(spec.textures):
-            spec.delete(texture)
+        for element in [*spec.textures, *spec.cameras, *spec.lights]:
+            spec.delete(element)
     return spec
 
 

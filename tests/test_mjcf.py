@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjsusp.mjcf import TruckModel, build_model, build_spec, exported_spec, scene_path, to_xml
+from mjsusp.mjcf import VIEWER_SENSORS, TruckModel, build_model, build_spec, exported_spec, scene_path, to_xml
 from mjsusp.resources import assets_dir, controllers_dir
 from mjsusp.road import Road
 from mjsusp.vehicle import GRAVITY, LoadedTruck, Vehicle
@@ -393,16 +393,17 @@ def test_the_exported_model_is_complete_and_limited_outside_linear_mode(mode):
 
 
 def test_a_rollout_s_lean_model_steps_the_full_model_s_trajectory_and_its_qacc_is_the_cg_s_acceleration():
-    """Without acceleration sensors, energy and the constraint stage the trajectory is the same bit for bit, and
-    the heave and pitch joints' qacc are the CG's frame accelerations (framelinacc carries −g; pitch turns about
-    −y) to rounding."""
+    """Without the sensors a rollout does not read, energy, cameras, lights and the constraint stage the trajectory
+    is the same bit for bit, and the heave and pitch joints' qacc are the CG's frame accelerations (framelinacc
+    carries −g; pitch turns about −y) to rounding."""
     truck, road = loaded(9000.0), bumpy_road()
     full = TruckModel.build(truck, road, damping="control")
-    lean = TruckModel.build(truck, road, damping="control", acceleration_sensors=False, energy=False)
+    lean = TruckModel.build(truck, road, damping="control", rollout_sensors=True, energy=False, visuals=False)
     assert full.model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
     assert not lean.model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_ENERGY
     assert {"chassis_linacc", "chassis_angacc", "chassis_accelerometer"} <= set(full.sensors)
-    assert not {"chassis_linacc", "chassis_angacc", "chassis_accelerometer"} & set(lean.sensors)
+    assert not {"chassis_linacc", "chassis_angacc", "chassis_accelerometer", *VIEWER_SENSORS} & set(lean.sensors)
+    assert lean.model.ncam == lean.model.nlight == 0 and full.model.ncam > 0
     datas = [mujoco.MjData(tm.model) for tm in (full, lean)]
     for tm, data in zip((full, lean), datas):
         data.qvel[tm.drive.qvel] = 20.0

@@ -48,7 +48,7 @@ def _truck_model(
     """The compiled truck, shared by the runs that differ only in their controller (an MjModel is read-only)."""
     return TruckModel.build(
         truck, road, force_limit=force_limit, tire_liftoff=tire_liftoff, timestep=timestep, damping="control",
-        acceleration_sensors=False, energy=False, visuals=visuals,
+        rollout_sensors=True, energy=False, visuals=visuals,
     )  # fmt: skip
 
 
@@ -136,7 +136,7 @@ def _prepare_driving(spec: RunSpec, design: ControllerDesign, truck, road: Road,
         damping="control",
         hub_drop=truck.vehicle.body.cg_above_hubs,
         tire_forces="applied",
-        acceleration_sensors=False,
+        rollout_sensors=True,
         visuals=visuals,
     )
     proxy = _truck_model(truck, _level_road(), None, False, spec.dt)  # one a truck, whatever its road
