@@ -112,14 +112,25 @@ VELOCITY_SENSORS: tuple[tuple[str, int], ...] = (
 class FeedbackLaw:
     """ctrl_k = K·sensordata_k + K_previous·sensordata_{k−1} + offset[k] for every actuator, and the power limit.
 
+    The road's part, ``offset[k]``, is kept as the road under the wheels and the coefficients on it
+    (:attr:`offset`, :meth:`offset_at`): a suspension actuator's is −G on the tire deflections' road terms,
+    (z_rf + rest)·g_f + (z_rr + rest)·g_r; a tire actuator's kt·z_r + bt·ż_r + its static load; the others' 0.
+
     Attributes
     ----------
     K, K_previous : numpy.ndarray
         (nu, nsensordata).
-    offset : numpy.ndarray
-        (nstep + 1, nu): the road's part of every actuator's ctrl at each step, N.
     offset_road : numpy.ndarray
-        (nstep + 1, 2): the road heights under the front and rear wheel the offsets were made from, m.
+        (nstep + 1, 2): the road heights under the front and rear wheel at each step's start, m.
+    offset_rate : numpy.ndarray
+        (nstep + 1, 2): the road's mean velocity under them over each step, m/s.
+    offset_kind : numpy.ndarray
+        (nu,) int: each actuator's road term, ``OFFSET_NONE``, ``OFFSET_SUSPENSION`` or ``OFFSET_TIRE``.
+    offset_coefficients : numpy.ndarray
+        (nu, 3): a suspension actuator's g_f, g_r (N/m) and the hubs' rest height (m); a tire actuator's kt (N/m),
+        bt (N s/m) and static load (N), on the road under its wheel (``offset_side``).
+    offset_side : numpy.ndarray
+        (nu,) int: the wheel (0 front, 1 rear) of a tire actuator.
     gain : numpy.ndarray
         G (2 × 8) on the half-car state of the truck it is applied to.
     power_limits : numpy.ndarray or None
@@ -139,8 +150,11 @@ class FeedbackLaw:
 
     K: np.ndarray
     K_previous: np.ndarray
-    offset: np.ndarray
     offset_road: np.ndarray
+    offset_rate: np.ndarray
+    offset_kind: np.ndarray
+    offset_coefficients: np.ndarray
+    offset_side: np.ndarray
     gain: np.ndarray
     power_limits: np.ndarray | None
     velocity_columns: np.ndarray
@@ -148,6 +162,35 @@ class FeedbackLaw:
     integral_gain: np.ndarray | None = None
     known_cargo: float | None = None
     semi_active: SemiActiveLaw | None = None
+
+    def offset_at(self, step: int) -> np.ndarray:
+        """The road's part of every actuator's ctrl at step ``step``, (nu,), N."""
+        return road_offsets(self, slice(step, step + 1))[0]
+
+    @property
+    def offset(self) -> np.ndarray:
+        """The road's part of every actuator's ctrl at each step, (nstep + 1, nu), N."""
+        return road_offsets(self, slice(None))
+
+
+#: :attr:`FeedbackLaw.offset_kind`: no road term, a suspension actuator's, a tire actuator's
+OFFSET_NONE, OFFSET_SUSPENSION, OFFSET_TIRE = 0, 1, 2
+
+
+def road_offsets(law: FeedbackLaw, steps: slice) -> np.ndarray:
+    """``law``'s road terms at ``steps``, (steps, nu), N: the operations of the compiled command
+    (:func:`mjsusp.sim.constant_kernel.command`), in its order."""
+    heights, rates = law.offset_road[steps], law.offset_rate[steps]
+    offset = np.zeros((heights.shape[0], law.offset_kind.size))
+    for i, kind in enumerate(law.offset_kind):
+        a, b, c = law.offset_coefficients[i]
+        if kind == OFFSET_SUSPENSION:
+            offset[:, i] += (heights[:, 0] + c) * a
+            offset[:, i] += (heights[:, 1] + c) * b
+        elif kind == OFFSET_TIRE:
+            side = law.offset_side[i]
+            offset[:, i] = a * heights[:, side] + b * rates[:, side] + c
+    return offset
 
 
 def _column(truck_model: TruckModel, sensor: str, component: int = 0) -> int:
@@ -189,11 +232,11 @@ def feedback_law(
     tires = (truck_model.tire_front, truck_model.tire_rear)
     law = np.zeros((model.nu, model.nsensordata))  # on the sensors with centred velocities
     law[suspension] = -gain @ state_selection(truck_model)
-    offset = np.zeros((road[0].size, model.nu))
-    rest = hub_rest_height(truck)
+    kind, coefficients, side = np.zeros(model.nu, dtype=np.int64), np.zeros((model.nu, 3)), np.zeros(model.nu, np.int64)
     # −G·x with x3 = s3 − (z_rf + rest), x7 = s7 − (z_rr + rest)
-    for state, height in zip(TIRE_DEFLECTION_STATES, road):
-        offset[:, suspension] += np.outer(height + rest, gain[:, state])
+    kind[suspension] = OFFSET_SUSPENSION
+    coefficients[suspension, 0], coefficients[suspension, 1] = (gain[:, state] for state in TIRE_DEFLECTION_STATES)
+    coefficients[suspension, 2] = hub_rest_height(truck)
     skyhook = design.skyhook
     for axle, name in enumerate(("front", "rear")):
         parameters = truck.front if axle == 0 else truck.rear
@@ -201,7 +244,8 @@ def feedback_law(
         law[dampers[axle], _column(truck_model, f"suspension_{name}_vel")] = -damping
         kt, bt = truck_model.tire_stiffness[axle], truck_model.tire_damping[axle]
         law[tires[axle], _column(truck_model, f"wheel_{name}_linvel", 2)] = -bt
-        offset[:, tires[axle]] = kt * road[axle] + bt * road_rate[axle] + truck_model.tire_preload[axle]
+        kind[tires[axle]], side[tires[axle]] = OFFSET_TIRE, axle
+        coefficients[tires[axle]] = kt, bt, truck_model.tire_preload[axle]
     velocity = np.zeros(model.nsensordata)
     velocity[[_column(truck_model, name, component) for name, component in VELOCITY_SENSORS]] = 1.0
     # centred velocity 1.5·v_k − 0.5·v_{k−1} on the velocity columns, positions as they are
@@ -215,8 +259,8 @@ def feedback_law(
     )
     semi_active = None if skyhook is None else semi_active_law(truck_model, design)
     return FeedbackLaw(
-        K, K_previous, offset, np.column_stack(road), gain, limits, velocity_columns, suspension, integral_gain,
-        known_cargo, semi_active,
+        K, K_previous, np.column_stack(road), np.column_stack(road_rate), kind, coefficients, side, gain, limits,
+        velocity_columns, suspension, integral_gain, known_cargo, semi_active,
     )  # fmt: skip
 
 
@@ -300,7 +344,7 @@ def closed_loop_transition(truck_model: TruckModel, law: FeedbackLaw) -> np.ndar
     data = mujoco.MjData(model)
     truck_model.set_initial_state(data, float(law.offset_road[0, 0]), float(law.offset_road[0, 1]), 0.0)
     mujoco.mj_forward(model, data)
-    data.ctrl[:] = (law.K + law.K_previous) @ data.sensordata + law.offset[0]
+    data.ctrl[:] = (law.K + law.K_previous) @ data.sensordata + law.offset_at(0)
     nx = 2 * model.nv + model.na
     a, b = np.zeros((nx, nx)), np.zeros((nx, model.nu))
     c, d = np.zeros((model.nsensordata, nx)), np.zeros((model.nsensordata, model.nu))

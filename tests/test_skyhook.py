@@ -185,11 +185,11 @@ def test_the_compiled_command_sets_each_trucks_dampers_by_the_rule_on_floats():
     now, before = (generator.normal(size=(3, runs[0].truck_model.model.nsensordata)) for _ in range(2))
     now[0, laws[0].semi_active.suspension[0]] = 0.0  # v̂ = 0 at the front of the first: b_min
     before[0, laws[0].semi_active.suspension[0]] = 0.0
-    arguments = Laws(laws, [[], [], []], [run.road_start for run in runs]).arguments()
+    arguments = Laws(laws, [[], [], []]).arguments()
     ctrl, coefficients = np.zeros((3, runs[0].truck_model.model.nu)), np.zeros((3, 2))
     constant_kernel.command(0, now, before, *arguments, ctrl, coefficients)
     for i, law in enumerate(laws):
-        linear = law.K @ now[i] + law.K_previous @ before[i] + law.offset[0]
+        linear = law.K @ now[i] + law.K_previous @ before[i] + law.offset_at(0)
         semi = law.semi_active
         if semi is None:  # an LQR design's ctrl is the law's product (to the summation's rounding)
             np.testing.assert_allclose(ctrl[i], linear, rtol=1e-12, atol=1e-9)

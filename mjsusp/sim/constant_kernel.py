@@ -23,6 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 from numba import njit
 
+from mjsusp.controller import OFFSET_SUSPENSION, OFFSET_TIRE
 from mjsusp.sim.kernel import _centred, _damping, _power_limited_force
 
 
@@ -30,10 +31,12 @@ class Laws:
     """The arrays :func:`command` takes for a batch of constant-speed runs (one row a truck), made once a run.
 
     ``slack`` is each run's :func:`mjsusp.sim.engine._slack_tires` (empty where lift-off is not modelled: then for
-    every run); ``road_start`` the runs' (nstep + 2, 2) road heights under the wheels, shared where equal.
+    every run). The road under the wheels (heights and rates, :class:`mjsusp.controller.FeedbackLaw`) is kept once
+    for the runs whose roads are equal (``roads``, ``rates``; ``road_of`` each run's), and each law's road terms
+    are made from it at every step (:func:`mjsusp.controller.road_offsets` states them), not stored a step each.
     """
 
-    def __init__(self, laws: Sequence, slack: Sequence[list], road_starts: Sequence[np.ndarray]) -> None:
+    def __init__(self, laws: Sequence, slack: Sequence[list]) -> None:
         first = laws[0]
         used = np.zeros(first.K.shape[1], dtype=bool)
         for law in laws:
@@ -41,7 +44,17 @@ class Laws:
         self.columns = np.flatnonzero(used).astype(np.int64)
         self.K = np.ascontiguousarray(np.stack([law.K[:, self.columns] for law in laws]))
         self.K_previous = np.ascontiguousarray(np.stack([law.K_previous[:, self.columns] for law in laws]))
-        self.offsets = np.stack([law.offset for law in laws]) if len(laws) > 1 else first.offset[None]
+        unique: list[int] = []  # the first run of each distinct road under the wheels
+        self.road_of = np.zeros(len(laws), dtype=np.int64)
+        for n, law in enumerate(laws):
+            same = (u for u, m in enumerate(unique) if _same_road(laws[m], law))
+            self.road_of[n] = next(same, len(unique))
+            if self.road_of[n] == len(unique):
+                unique.append(n)
+        self.roads = np.stack([laws[m].offset_road for m in unique])
+        self.rates = np.stack([laws[m].offset_rate for m in unique])
+        self.kind, self.wheel = first.offset_kind, first.offset_side
+        self.coefficients = np.stack([law.offset_coefficients for law in laws])
         self.actuators = np.asarray(first.actuators, dtype=np.int64)
         self.velocity_columns = np.asarray(first.velocity_columns, dtype=np.int64)
         self.power = np.array([[np.inf, np.inf] if law.power_limits is None else law.power_limits for law in laws])
@@ -53,12 +66,9 @@ class Laws:
             self.kt, self.preload, self.lift = (
                 np.array([[axle[i] for axle in run] for run in slack]) for i in (2, 3, 4)
             )
-            shared = all(np.array_equal(road, road_starts[0]) for road in road_starts)
-            self.road = road_starts[0][None] if shared else np.stack(road_starts)
         else:
             self.tires = self.hub_columns = np.zeros(0, dtype=np.int64)
             self.kt = self.preload = self.lift = np.zeros((len(laws), 0))
-            self.road = np.zeros((1, 1, 2))
         semi = [law.semi_active for law in laws]
         self.semi = np.array([s is not None for s in semi])
         template = next((s for s in semi if s is not None), None)
@@ -77,10 +87,18 @@ class Laws:
     def arguments(self) -> tuple:
         """:func:`command`'s arguments after ``step``, ``sens`` and ``before`` and before ``ctrl`` and ``damping``."""
         return (
-            self.columns, self.K, self.K_previous, self.offsets, self.actuators, self.velocity_columns, self.power,
-            self.limited, self.slack, self.tires, self.hub_columns, self.road, self.lift, self.kt, self.preload,
-            self.semi, self.dampers, self.suspension, self.heave, self.pitch, self.semi_parameters,
+            self.columns, self.K, self.K_previous, self.roads, self.rates, self.road_of, self.kind,
+            self.coefficients, self.wheel, self.actuators, self.velocity_columns, self.power, self.limited, self.slack,
+            self.tires, self.hub_columns, self.lift, self.kt, self.preload, self.semi, self.dampers,
+            self.suspension, self.heave, self.pitch, self.semi_parameters,
         )  # fmt: skip
+
+
+def _same_road(a, b) -> bool:
+    """Whether two laws see the same road under their wheels (heights and rates)."""
+    return a.offset_road is b.offset_road or (
+        np.array_equal(a.offset_road, b.offset_road) and np.array_equal(a.offset_rate, b.offset_rate)
+    )
 
 
 @njit(cache=True)
@@ -91,7 +109,12 @@ def command(
     columns: np.ndarray,
     K: np.ndarray,
     K_previous: np.ndarray,
-    offsets: np.ndarray,
+    roads: np.ndarray,
+    rates: np.ndarray,
+    road_of: np.ndarray,
+    kind: np.ndarray,
+    coefficients: np.ndarray,
+    wheel: np.ndarray,
     actuators: np.ndarray,
     velocity_columns: np.ndarray,
     power: np.ndarray,
@@ -99,7 +122,6 @@ def command(
     slack: bool,
     tires: np.ndarray,
     hub_columns: np.ndarray,
-    road: np.ndarray,
     lift: np.ndarray,
     kt: np.ndarray,
     preload: np.ndarray,
@@ -117,10 +139,8 @@ def command(
     The other arguments are :meth:`Laws.arguments`."""
     trucks, nu = ctrl.shape
     ncolumns = columns.size
-    one_road = road.shape[0] == 1
-    one_offset = offsets.shape[0] == 1
     for n in range(trucks):
-        o = 0 if one_offset else n
+        r = road_of[n]
         for i in range(nu):
             now = 0.0
             for c in range(ncolumns):
@@ -128,7 +148,14 @@ def command(
             earlier = 0.0
             for c in range(ncolumns):
                 earlier += K_previous[n, i, c] * before[n, columns[c]]
-            ctrl[n, i] = now + earlier + offsets[o, step, i]
+            a, b, rest = coefficients[n, i, 0], coefficients[n, i, 1], coefficients[n, i, 2]
+            offset = 0.0  # the road's part (mjsusp.controller.road_offsets, operation for operation)
+            if kind[i] == OFFSET_SUSPENSION:
+                offset += (roads[r, step, 0] + rest) * a
+                offset += (roads[r, step, 1] + rest) * b
+            elif kind[i] == OFFSET_TIRE:
+                offset = a * roads[r, step, wheel[i]] + b * rates[r, step, wheel[i]] + rest
+            ctrl[n, i] = now + earlier + offset
         if limited:
             for side in range(actuators.size):
                 actuator = actuators[side]
@@ -146,11 +173,10 @@ def command(
                 ctrl[n, dampers[side]] = -(c * relative)
                 damping[n, side] = c
         if slack:
-            r = 0 if one_road else n
-            for side in range(tires.size):
-                height = road[r, step, side]
-                if sens[n, hub_columns[side]] >= height + lift[n, side]:
-                    ctrl[n, tires[side]] = kt[n, side] * height + preload[n, side]
+            for axle in range(tires.size):
+                height = roads[r, step, axle]
+                if sens[n, hub_columns[axle]] >= height + lift[n, axle]:
+                    ctrl[n, tires[axle]] = kt[n, axle] * height + preload[n, axle]
 
 
 @njit(cache=True)
@@ -178,20 +204,3 @@ def record_and_command(step: int, sens: np.ndarray, qacc: np.ndarray, before: np
     ``before``): a loop's one call a physics step."""
     record(sens, qacc, before, now, acceleration)
     command(step, sens, before, *law)
-
-
-@njit(cache=True)
-def _truck_rows(values: np.ndarray, n: int) -> np.ndarray:
-    """Truck ``n``'s row of a per-truck array (as a one-row array); an array of one row shared by every truck."""
-    return values if values.shape[0] == 1 else values[n : n + 1]
-
-
-@njit(cache=True)
-def truck_law(law: tuple, n: int) -> tuple:
-    """:meth:`Laws.arguments` of truck ``n`` alone: its rows of the per-truck arrays, the shared ones as they are
-    (the order of :func:`command`'s parameters)."""
-    return (
-        law[0], law[1][n : n + 1], law[2][n : n + 1], _truck_rows(law[3], n), law[4], law[5], law[6][n : n + 1],
-        law[7], law[8], law[9], law[10], _truck_rows(law[11], n), law[12][n : n + 1], law[13][n : n + 1],
-        law[14][n : n + 1], law[15][n : n + 1], law[16], law[17], law[18], law[19], law[20][n : n + 1],
-    )  # fmt: skip

@@ -97,8 +97,7 @@ class ConstantShare(Share):
             for _ in range(2)
         ]  # fmt: skip
         super().__init__(first, f, buffers)
-        self.law = Laws([r.law for r in self.runs], [_slack_tires(r) for r in self.runs],
-                        [r.road_start for r in self.runs]).arguments()  # fmt: skip
+        self.law = Laws([r.law for r in self.runs], [_slack_tires(r) for r in self.runs]).arguments()
         self.acceleration = _acceleration_columns(models[0])
         self.staging = (f.staging("sensordata"), f.staging("qacc"), f.staging("ctrl"))
         for run, model, data in zip(self.runs, models, datas):

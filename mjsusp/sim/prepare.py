@@ -175,7 +175,7 @@ def static_deflections(truck_model: TruckModel) -> np.ndarray:
     total = np.zeros(2)
     for _ in range(steps):
         mujoco.mj_step1(model, data)
-        data.ctrl[:] = law.K @ data.sensordata + law.K_previous @ previous + law.offset[0]
+        data.ctrl[:] = law.K @ data.sensordata + law.K_previous @ previous + law.offset_at(0)
         previous[:] = data.sensordata
         mujoco.mj_step2(model, data)
         total += [data.qpos[joint.qpos] for joint in joints]
