@@ -37,8 +37,8 @@ def check_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:
     """
     tm, dt = run.truck_model, run.spec.dt
     s = chunk.sensordata
-    finite = np.isfinite(s).all(axis=1)
-    if not finite.all():
+    finite = np.isfinite(s).all(axis=1) if not np.isfinite(s.sum()) else None  # the sum: one pass when all is well
+    if finite is not None and not finite.all():
         row = int(np.argmax(~finite))
         column = int(np.argmax(~np.isfinite(s[row])))
         model = tm.model
