@@ -88,8 +88,8 @@ def simulate_prepared(run: PreparedRun, progress: bool | None = None) -> RunResu
     return RunResult(run.spec, trace.trace(), summarize(run, statistics, energy, mechanical), trace.columns)
 
 
-#: Complex-model runs stepped together at most: 32 share a step's Python cost and fit the caches (per truck-step on 2
-#: threads, 4 s runs: 4.9 us at 16, 4.5 at 32, 5.8 at 64, 6.3 at 128); a chunk buffer is ~2 MB a run.
+#: Complex-model runs stepped together at most. A truck-step costs about the same from 32 trucks up (2.76 us at 32,
+#: 2.70 at 128 on 2 threads, 4 s runs: README's Speed), while each run holds two chunk buffers of ~3 MB.
 MAX_DRIVING_BATCH = 32
 
 
