@@ -148,8 +148,9 @@ def simulate_many(specs: Sequence[RunSpec], nthread: int = 0, progress: bool | N
 def simulate_prepared_many(
     runs: Sequence[PreparedRun], nthread: int = 0, progress: bool | None = None
 ) -> list[RunResult]:
-    """Step prepared runs (:func:`mjsusp.sim.prepare.prepare`) together, as one batch of :func:`simulate_many`, on
-    ``nthread`` threads (0: all CPUs); results in their order, each bit-identical to its run alone.
+    """Step prepared runs (:func:`mjsusp.sim.prepare.prepare`) together, as one group of :func:`simulate_many`
+    (complex-model runs in even batches of at most ``MAX_DRIVING_BATCH``), on ``nthread`` threads (0: all CPUs);
+    results in their order, each bit-identical to its run alone.
 
     Raises
     ------
@@ -167,7 +168,8 @@ def simulate_prepared_many(
                 f"run {index} cannot be stepped with run 0 (its road, speed, duration, step or mode differ)"
             )
     if runs[0].driving:
-        return _simulate_driving_batch(runs, nthread, progress)
+        parts = even_batches(runs, MAX_DRIVING_BATCH)
+        return [result for part in parts for result in _simulate_driving_batch(part, nthread, progress)]
     return _simulate_batch(runs, nthread, progress)
 
 

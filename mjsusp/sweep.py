@@ -24,6 +24,7 @@ import math
 import os
 import sys
 from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -33,7 +34,17 @@ from mjsusp import __version__
 from mjsusp.defaults import MAX_SWEEP_RUNS
 from mjsusp.errors import InputError
 from mjsusp.road import Road
-from mjsusp.rollout import RunResult, RunSpec, _batch_key, even_batches, simulate_many, write_atomically
+from mjsusp.rollout import (
+    PreparedRun,
+    RunResult,
+    RunSpec,
+    _batch_key,
+    even_batches,
+    prepare,
+    simulate_many,
+    simulate_prepared_many,
+    write_atomically,
+)
 
 BATCH_SIZE = 64  # runs stepped together at most: more share each step's Python and thread start-up cost, fewer
 # are lost when a sweep is stopped (a batch is stored when it ends)
@@ -162,6 +173,36 @@ def flat_row(summary: dict[str, Any]) -> dict[str, Any]:
 def run_batch(specs: Sequence[RunSpec]) -> list[dict[str, Any]]:
     """Simulate one batch (:func:`mjsusp.rollout.simulate_many`) and return its records; what a dask worker runs."""
     return [record(result) for result in simulate_many(specs, progress=False)]
+
+
+def prepare_batch(specs: Sequence[RunSpec]) -> list[PreparedRun]:
+    """Each run of a batch prepared (:func:`mjsusp.rollout.prepare`): its model, law and road inputs."""
+    return [prepare(spec) for spec in specs]
+
+
+def records(results: Sequence[RunResult]) -> list[dict[str, Any]]:
+    """What the sweep keeps of each run (:func:`record`)."""
+    return [record(result) for result in results]
+
+
+def _run_here(work: list[list[RunSpec]], keep: Callable[[list[dict[str, Any]]], None]) -> None:
+    """The batches one after another on this machine's cores; while a batch steps (its threads without the GIL),
+    a helper thread prepares the next and makes the records of the one before, so that their Python runs beside
+    the steps rather than between them. ``keep`` gets each batch's records in order."""
+    if not work:
+        return
+    with ThreadPoolExecutor(1) as helper:
+        prepared = helper.submit(prepare_batch, work[0])
+        recorded = None
+        for index in range(len(work)):
+            runs = prepared.result()
+            if index + 1 < len(work):
+                prepared = helper.submit(prepare_batch, work[index + 1])
+            results = simulate_prepared_many(runs, progress=False)
+            if recorded is not None:
+                keep(recorded.result())
+            recorded = helper.submit(records, results)
+        keep(recorded.result())
 
 
 def batches(specs: Sequence[RunSpec], size: int = BATCH_SIZE) -> list[list[RunSpec]]:
@@ -312,8 +353,7 @@ def run_sweep(
 
     try:
         if scheduler is None:
-            for batch in work:
-                keep(run_batch(batch))
+            _run_here(work, keep)
         else:
             _run_on_cluster(work, scheduler, keep)
     finally:

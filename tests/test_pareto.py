@@ -162,8 +162,8 @@ def test_a_rerun_resumes_from_the_stored_runs(tiny, monkeypatch):
     runs = sorted((out / "sweep" / "runs").glob("*.json"))
     assert len(runs) == sum(1 for r in rows if not r["reason"].startswith(("no stabilising", "unstable")))
     simulated = []
-    batch = sweep.run_batch
-    monkeypatch.setattr(sweep, "run_batch", lambda specs: simulated.extend(specs) or batch(specs))
+    batch = sweep.prepare_batch
+    monkeypatch.setattr(sweep, "prepare_batch", lambda specs: simulated.extend(specs) or batch(specs))
     before = {p: p.stat().st_mtime_ns for p in runs}
     again = pareto.run(out, TINY, progress=False, extra=[ZERO])
     assert simulated == []

@@ -2,7 +2,8 @@ import csv
 
 import pytest
 
-from mjsusp.sweep import Store, grid, run_key, run_sweep
+from mjsusp.rollout import RunSpec
+from mjsusp.sweep import Store, _run_here, batches, grid, run_batch, run_key, run_sweep
 
 
 def specs():
@@ -136,3 +137,21 @@ def test_even_batches_keep_the_order_and_split_as_evenly_as_the_bound_allows():
     assert even_batches(list(range(33)), 32) == [list(range(16)), list(range(16, 33))]
     assert [len(b) for b in even_batches(list(range(200)), 27)] == [25] * 8
     assert even_batches([1, 2, 3], 5) == [[1, 2, 3]] and even_batches([], 4) == []
+
+
+def test_batches_run_here_are_kept_in_order_with_the_records_each_batch_gives_alone():
+    """The helper thread prepares the next batch and makes the last one's records while a batch steps: the records,
+    and their order, are those of each batch run on its own."""
+    runs = [
+        RunSpec(controller=c, cargo=m, road="iso-C", duration=0.3, mode=mode)
+        for mode in ("linear", "nonlinear")
+        for c, m in [("passive", 0.0), ("ride_quality_half", 9000.0), ("skyhook", 18000.0)]
+    ]
+    work = batches(runs, size=2)
+    assert len(work) == 4
+    kept: list[list[dict]] = []
+    _run_here(work, kept.append)
+    assert [[entry["key"] for entry in entries] for entries in kept] == [[run_key(s) for s in b] for b in work]
+    for entries, batch in zip(kept, work):
+        for entry, alone in zip(entries, run_batch(batch)):
+            assert entry["row"] == alone["row"]
