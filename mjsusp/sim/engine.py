@@ -103,7 +103,7 @@ class ConstantShare(Share):
         for run, model, data in zip(self.runs, models, datas):
             _initial_state(run, model, data)
             mujoco.mj_step1(model, data)
-        sens, commands = f.staging("sensordata"), f.staging("ctrl")
+        sens, _, commands = self.staging
         sens[:] = [data.sensordata for data in datas]
         # the run starts at rest: no earlier velocity than the first
         snapshots, damping = self.buffers[0]
