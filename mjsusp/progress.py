@@ -17,12 +17,22 @@ from __future__ import annotations
 
 import contextlib
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from typing import Any, TextIO
 
 _QUIET = False
-_SECTIONS: list[str] = []  # the names of the sections open now, outermost first
+_OPEN = threading.local()  # each thread's open sections: work run beside other work logs its own nesting
+
+
+def _sections() -> list[str]:
+    """The names of the sections open now in this thread, outermost first."""
+    if not hasattr(_OPEN, "sections"):
+        _OPEN.sections = []
+    return _OPEN.sections
+
+
 LINE_STEP = 0.1  # fraction of a bar's total between two of its lines in a log
 MIN_LINE_INTERVAL = 1.0  # s: in a log, a bar's intermediate lines are at least this far apart
 
@@ -51,12 +61,13 @@ def _write(message: str, depth: int) -> None:
 
 def log(message: str) -> None:
     """One line on stderr, indented under the open sections, flushed; nothing when quiet."""
-    _write(message, len(_SECTIONS))
+    _write(message, len(_sections()))
 
 
 def current() -> str | None:
     """The name of the innermost open section (with its count), or None outside every section."""
-    return _SECTIONS[-1] if _SECTIONS else None
+    sections = _sections()
+    return sections[-1] if sections else None
 
 
 def _duration(seconds: float) -> str:
@@ -78,17 +89,18 @@ def section(name: str, index: int | None = None, total: int | None = None) -> It
         label = f"[{index}] {name}"
     else:
         label = name
-    depth = len(_SECTIONS)
+    sections = _sections()
+    depth = len(sections)
     _write(f"{label} ...", depth)
-    _SECTIONS.append(label)
+    sections.append(label)
     started = time.perf_counter()
     try:
         yield
     except BaseException:
-        del _SECTIONS[depth:]
+        del sections[depth:]
         _write(f"{label} failed after {_duration(time.perf_counter() - started)}", depth)
         raise
-    del _SECTIONS[depth:]
+    del sections[depth:]
     _write(f"{label} done in {_duration(time.perf_counter() - started)}", depth)
 
 
@@ -180,7 +192,8 @@ def bar(
         return _Lines(total, label, unit, initial, interval)
     from tqdm import tqdm
 
-    description = f"{' › '.join(_SECTIONS)}: {label}" if _SECTIONS else label
+    sections = _sections()
+    description = f"{' › '.join(sections)}: {label}" if sections else label
     options = {"leave": False, "dynamic_ncols": True} | tqdm_options
     return tqdm(total=total, initial=initial, desc=description, unit=unit, file=stream, **options)
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +14,7 @@ from mjsusp.errata import ERRATA
 from mjsusp.errors import InputError
 from mjsusp.gain_table import gain_table
 from mjsusp.progress import log, section
+from mjsusp.sim.lockstep import STOP
 from mjsusp.thesis_tables import CARGOS, TABLES
 from mjsusp.vehicle import Vehicle
 
@@ -473,9 +475,41 @@ def reproduce(out: Path, quick: bool = False, scheduler: str | None = None, prog
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     total = len(EXPERIMENTS) - 1  # not pareto: `mjsusp experiment pareto` runs it
+    try:
+        with ThreadPoolExecutor(1) as beside:
+            # the gain-set study (most of the work) runs beside the others: each one's Python and set-up time is
+            # spent while the other's trucks step, so the two cores stay busy
+            gain_sets = beside.submit(_numbered, "gain-sets", 1, total, out, quick, scheduler, progress)
+            try:
+                sections = _the_rest(out, quick, scheduler, progress, total)
+            except BaseException:
+                STOP.set()  # the study beside stops before its next chunk of steps; the pool's end waits for it
+                raise
+            sections.insert(0, gain_sets.result())
+    finally:
+        STOP.clear()
+    header = [
+        "# mjsusp: the thesis's study, reproduced" + (" (quick)" if quick else ""),
+        "Made by `mjsusp reproduce" + (" --quick" if quick else "") + f"` in {time.perf_counter() - started:.0f} s. "
+        "Tables are also in the CSV files beside this report.",
+        _gain_tables(),
+    ]
+    path = out / "report.md"
+    ex.write_report(path, header + sections + [_errata()])
+    log(f"{total} experiments done in {time.perf_counter() - started:.1f} s")
+    return path
+
+
+def _numbered(name: str, index: int, total: int, out: Path, quick: bool, scheduler: str | None,
+              progress: bool | None) -> str:  # fmt: skip
+    """Experiment ``name``'s report section, logged as section ``index`` of ``total``."""
+    with section(TITLES[name], index, total):
+        return _run(name, out, quick, scheduler, progress)
+
+
+def _the_rest(out: Path, quick: bool, scheduler: str | None, progress: bool | None, total: int) -> list[str]:
+    """Sections 2 … 8 of the report, in order."""
     sections = []
-    with section(TITLES["gain-sets"], 1, total):
-        sections.append(_run("gain-sets", out, quick, scheduler, progress))
     with section(TITLES["ride-indices"], 2, total):
         ride_rows = ex.ride_indices_study(out, progress=progress, **_settings(quick)["ride-indices"])
         sections.append(_ride_section(ride_rows, _settings(quick)["ride-indices"]["duration"]))
@@ -492,13 +526,4 @@ def reproduce(out: Path, quick: bool = False, scheduler: str | None = None, prog
         sections.append(_levelled(out, quick, progress, ride_rows, energy_rows))
     with section(TITLES["achievable"], 8, total):
         sections.append(_run("achievable", out, quick, scheduler, progress))
-    header = [
-        "# mjsusp: the thesis's study, reproduced" + (" (quick)" if quick else ""),
-        "Made by `mjsusp reproduce" + (" --quick" if quick else "") + f"` in {time.perf_counter() - started:.0f} s. "
-        "Tables are also in the CSV files beside this report.",
-        _gain_tables(),
-    ]
-    path = out / "report.md"
-    ex.write_report(path, header + sections + [_errata()])
-    log(f"{total} experiments done in {time.perf_counter() - started:.1f} s")
-    return path
+    return sections

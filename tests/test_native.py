@@ -13,7 +13,7 @@ import pytest
 from mjsusp.errors import SimulationDiverged
 from mjsusp.rollout import RunSpec, _simulate_batch, prepare, simulate, simulate_many, simulate_prepared_many
 from mjsusp.sim.checks import mujoco_warnings_collected
-from mjsusp.sim.lockstep import Share, _stage_all, run_in_lockstep, shares_of
+from mjsusp.sim.lockstep import STOP, Share, Stopped, _stage_all, run_in_lockstep, shares_of
 from mjsusp.sim.native import F_QVEL, F_XFRC, FIELDS, STEP1, STEP2, DataFields, step_functions, view, view3
 
 
@@ -145,3 +145,40 @@ def test_prepared_runs_stepped_together_are_each_run_alone_and_a_mixed_batch_is_
     with pytest.raises(ValueError, match="run 1 cannot be stepped with run 0"):
         simulate_prepared_many([runs[0], other])
     assert simulate_prepared_many([]) == []
+
+
+def test_warnings_are_collected_by_blocks_open_in_two_threads_and_the_handler_comes_back():
+    before = mujoco.get_mju_user_warning()
+    model = _model()
+    data = mujoco.MjData(model)
+    data.qvel[:] = np.nan
+    fields = DataFields([model], [data])
+    entered, leave = threading.Event(), threading.Event()
+    seen: list[list[str]] = []
+
+    def beside():
+        with mujoco_warnings_collected() as messages:
+            entered.set()
+            leave.wait(5)
+        seen.append(messages)
+
+    worker = threading.Thread(target=beside)
+    worker.start()
+    entered.wait(5)
+    with mujoco_warnings_collected() as mine:
+        _stage_all(step_functions()[STEP1], fields.models, fields.datas)
+    leave.set()
+    worker.join()
+    assert mine and seen[0] == mine  # both blocks were open when MuJoCo warned
+    assert mujoco.get_mju_user_warning() is before
+
+
+def test_setting_stop_stops_a_run_in_lockstep_before_its_next_chunk():
+    share = _CountingShare()
+    STOP.set()
+    try:
+        with pytest.raises(Stopped, match="stopped at step 5 of 50"):
+            run_in_lockstep([share], 50, 5, lambda start, rows: None)
+    finally:
+        STOP.clear()
+    assert share.stepped == [0]  # the chunk in flight ends; no other starts

@@ -153,3 +153,29 @@ def test_the_sweep_logs_its_runs(capsys, tmp_path):
     assert "  sweep: 2/2 runs (100 %)" in err and re.search(r"gain-set study done in \d+\.\d s", err)
     run_sweep(specs, tmp_path, progress=False)  # all stored, and no bar asked for
     assert capsys.readouterr().err == ""
+
+
+def test_sections_open_in_two_threads_keep_their_own_nesting(monkeypatch):
+    import threading
+
+    stream = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+    inside, leave = threading.Event(), threading.Event()
+
+    def beside():
+        with progress.section("beside", 1, 2):
+            inside.set()
+            leave.wait(5)
+            progress.log("a line beside")
+
+    worker = threading.Thread(target=beside)
+    with progress.section("main", 2, 2):
+        worker.start()
+        inside.wait(5)
+        assert progress.current() == "[2/2] main"  # not the other thread's section
+        progress.log("a line in main")
+        leave.set()
+        worker.join()
+    lines = stream.getvalue().splitlines()
+    assert "  a line in main" in lines and "  a line beside" in lines  # each under its own section, one deep
+    assert lines[-1].startswith("[2/2] main done in")

@@ -157,3 +157,19 @@ def test_drive_energy_by_event_adds_up(tmp_path):
         assert np.all(np.diff(result.column("work_drag")) >= 0) and np.all(
             np.diff(result.column("work_damper_r")) >= -1e-9
         )
+
+
+def test_a_failure_in_the_main_sections_stops_the_gain_study_beside_them(tmp_path, monkeypatch):
+    """reproduce runs the gain-set study in a thread beside sections 2-8: when those fail, the study stops before
+    its next chunk of steps (it writes no table), the failure is what the caller sees, and STOP is clear again."""
+    from mjsusp import reproduce as module
+    from mjsusp.sim.lockstep import STOP
+
+    def fail(*args, **kwargs):
+        raise RuntimeError("a section failed")
+
+    monkeypatch.setattr(module, "_the_rest", fail)
+    with pytest.raises(RuntimeError, match="a section failed"):
+        module.reproduce(tmp_path, quick=True, progress=False)
+    assert not (tmp_path / "gain_set_study" / "gain_set_study.csv").exists()
+    assert not STOP.is_set()

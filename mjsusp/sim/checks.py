@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import threading
 from collections.abc import Iterator
 
 import mujoco
@@ -165,16 +166,35 @@ def _check_warnings(chunk: Chunk, dt: float, warnings: int) -> None:
         )
 
 
+_COLLECTORS: list[list[str]] = []  # the lists of the blocks collecting MuJoCo's warnings now, in any thread
+_COLLECTING = threading.Lock()
+_HANDLER_BEFORE: list = []  # the handler the first of them replaced
+
+
+def _collect(message: str) -> None:
+    for messages in list(_COLLECTORS):  # MuJoCo calls it from the thread that stepped, whichever block it is in
+        messages.append(str(message).strip())
+
+
 @contextlib.contextmanager
 def mujoco_warnings_collected() -> Iterator[list[str]]:
-    """Collect MuJoCo's warnings (which it would print to stderr) into a list while the block runs."""
+    """Collect MuJoCo's warnings (which it would print to stderr) into a list while the block runs.
+
+    Blocks may run at once in several threads: MuJoCo's handler is the package's while any is open, and each
+    block's list gets every warning raised meanwhile (the runs' own checks count each truck's warnings)."""
     messages: list[str] = []
-    previous = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(lambda message: messages.append(str(message).strip()))
+    with _COLLECTING:
+        if not _COLLECTORS:
+            _HANDLER_BEFORE[:] = [mujoco.get_mju_user_warning()]
+            mujoco.set_mju_user_warning(_collect)
+        _COLLECTORS.append(messages)
     try:
         yield messages
     finally:
-        mujoco.set_mju_user_warning(previous)
+        with _COLLECTING:
+            del _COLLECTORS[next(i for i, m in enumerate(_COLLECTORS) if m is messages)]
+            if not _COLLECTORS:
+                mujoco.set_mju_user_warning(_HANDLER_BEFORE[0])
 
 
 def check_driving_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:

@@ -17,6 +17,7 @@ reached. :func:`run_in_lockstep` runs the shares of a batch on threads.
 from __future__ import annotations
 
 import os
+import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 
@@ -179,6 +180,15 @@ class Share:
         raise NotImplementedError
 
 
+#: Set, every run in lockstep stops before its next chunk (raising :class:`Stopped`): how work stepping in a thread
+#: other than the main one is stopped when the main one stops (``mjsusp reproduce``).
+STOP = threading.Event()
+
+
+class Stopped(Exception):
+    """A run stopped before its end because :data:`STOP` was set."""
+
+
 def shares_of(trucks: int, nthread: int) -> list[slice]:
     """The trucks 0 … trucks − 1 split into contiguous, even shares, one a thread (``nthread`` 0: every CPU)."""
     threads = max(1, min(trucks, nthread or os.cpu_count() or 1))
@@ -207,6 +217,8 @@ def run_in_lockstep(shares: Sequence[Share], nstep: int, chunk_steps: int, take_
         for index, (start, count) in enumerate(plan):
             for future in running:
                 future.result()
+            if STOP.is_set():
+                raise Stopped(f"stopped at step {start + count} of {plan[-1][0] + plan[-1][1]}")
             running = launch(index + 1)
             for share in shares:
                 share.deliver(start, count, index % 2, take_chunk)
