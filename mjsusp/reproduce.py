@@ -470,7 +470,9 @@ def run_experiment(
 def reproduce(out: Path, quick: bool = False, scheduler: str | None = None, progress: bool | None = None) -> Path:
     """Run every experiment into ``out`` and write ``out/report.md``; return its path.
 
-    Each experiment is logged on stderr as it starts and ends, numbered (``[3/6] energy by event ...``).
+    Each experiment is logged on stderr as it starts and ends, numbered (``[3/6] energy by event ...``). The
+    gain-set study (section 1) runs in a thread beside the others, so its lines come among theirs and it ends
+    last; the report keeps the sections' order.
     """
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
