@@ -83,12 +83,14 @@ def main() -> None:
     simulate(dataclasses.replace(base, duration=0.1), progress=False)  # the compiled kernels loaded once
     print(f"\none run with full logging ({args.duration:g} s, 1 ms), per physics step, against raw mj_step of the "
           "exported model (`mjsusp mjcf`) and of the run's own model:")  # fmt: skip
-    raw_nonlinear = None
-    for mode in ("linear", "limited", "nonlinear"):
+    modes = ("linear", "limited", "nonlinear")
+    # every raw step measured before any run, side by side (measured after the runs, one came out 12 % slower)
+    raws = {mode: raw_step_time(dataclasses.replace(base, mode=mode), args.repeat, True) for mode in modes}
+    raw_nonlinear = raws["nonlinear"]
+    for mode in modes:
         spec = dataclasses.replace(base, mode=mode)
-        raw, own = raw_step_time(spec, args.repeat, True), raw_step_time(spec, args.repeat, False)
+        raw, own = raws[mode], raw_step_time(spec, args.repeat, False)
         run = best(lambda spec=spec: simulate(spec, progress=False), args.repeat) / spec.nstep
-        raw_nonlinear = raw if mode == "nonlinear" else raw_nonlinear
         print(f"  {mode:<9} raw {raw * 1e6:5.2f} us (own model {own * 1e6:5.2f}), run {run * 1e6:5.2f} us   "
               f"ratio {raw / run:.2f}")  # fmt: skip
 
