@@ -11,7 +11,7 @@ from mjsusp import driving
 from mjsusp.driving import DriveCommand as Command
 from mjsusp.rollout import RunSpec, prepare
 from mjsusp.sim import kernel
-from mjsusp.sim.fleet import Fleet, run_batch, run_single
+from mjsusp.sim.fleet import Fleet, step_fleet
 
 
 def _scalar_rows(spec: RunSpec) -> np.ndarray:
@@ -37,10 +37,10 @@ def _collect(chunks: list[np.ndarray], start: int, rows: np.ndarray) -> None:
 def _fleet_rows(spec: RunSpec) -> np.ndarray:
     run = prepare(spec)
     fleet = Fleet([run.truck_model], [run.law], [Command(spec.speed)], spec.dt)
-    data = mujoco.MjData(run.truck_model.model)
-    fleet.start(0, data)
     chunks: list[np.ndarray] = []
-    run_single(fleet, data, spec.nstep, 700, lambda start, rows, warnings: _collect(chunks, start, rows))
+    step_fleet(
+        fleet, fleet.started(), spec.nstep, 700, 1, lambda _, start, rows, warnings: _collect(chunks, start, rows)
+    )
     return np.vstack(chunks)
 
 
@@ -68,7 +68,9 @@ def test_a_batch_gives_each_truck_its_run_alone_bit_for_bit():
     runs = [prepare(spec) for spec in specs]
     fleet = Fleet([r.truck_model for r in runs], [r.law for r in runs], [Command(s.speed) for s in specs], 0.001)
     chunks: list[list[np.ndarray]] = [[] for _ in specs]
-    run_batch(fleet, specs[0].nstep, 700, 2, lambda i, start, rows: _collect(chunks[i], start, rows))
+    step_fleet(
+        fleet, fleet.started(), specs[0].nstep, 700, 2, lambda i, start, rows, _: _collect(chunks[i], start, rows)
+    )
     for i, rows in enumerate(alone):
         np.testing.assert_array_equal(np.vstack(chunks[i]), rows)
 

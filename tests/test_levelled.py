@@ -20,7 +20,7 @@ from mjsusp.lqr import SCHEDULE_CARGOS, default_integral_weights
 from mjsusp.road import custom_events
 from mjsusp.rollout import RunSpec, prepare, simulate, simulate_many
 from mjsusp.sim import kernel
-from mjsusp.sim.fleet import Fleet, run_batch, run_single
+from mjsusp.sim.fleet import Fleet, step_fleet
 from mjsusp.vehicle import HORSEPOWER, Vehicle
 
 THESIS = (
@@ -206,14 +206,16 @@ def test_a_batch_with_levelled_trucks_gives_each_its_run_alone_bit_for_bit():
     alone = []
     for run in runs:
         fleet = Fleet([run.truck_model], [run.law], [Command(20.0)], 0.001)
-        data = mujoco.MjData(run.truck_model.model)
-        fleet.start(0, data)
         chunks: list[np.ndarray] = []
-        run_single(fleet, data, run.spec.nstep, 700, lambda start, rows, warnings, c=chunks: _collect(c, start, rows))
+        step_fleet(
+            fleet, fleet.started(), run.spec.nstep, 700, 1, lambda _, start, rows, w, c=chunks: _collect(c, start, rows)
+        )
         alone.append((np.vstack(chunks), fleet.integrators(0)))
     fleet = Fleet([r.truck_model for r in runs], [r.law for r in runs], [Command(20.0)] * 3, 0.001)
     together: list[list[np.ndarray]] = [[] for _ in runs]
-    run_batch(fleet, runs[0].spec.nstep, 700, 2, lambda i, start, rows: _collect(together[i], start, rows))
+    step_fleet(
+        fleet, fleet.started(), runs[0].spec.nstep, 700, 2, lambda i, start, rows, _: _collect(together[i], start, rows)
+    )
     for i, (rows, integrators) in enumerate(alone):
         np.testing.assert_array_equal(np.vstack(together[i]), rows)
         assert fleet.integrators(i) == integrators

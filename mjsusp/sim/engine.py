@@ -248,9 +248,7 @@ def run_driving_batch(
     """
     fleet = Fleet([run.truck_model for run in runs], [run.law for run in runs], [_command(r) for r in runs],
                   runs[0].spec.dt)  # fmt: skip
-    datas = [mujoco.MjData(run.truck_model.model) for run in runs]
-    for i, data in enumerate(datas):
-        fleet.start(i, data)
+    datas = fleet.started()
     nstep = runs[0].spec.nstep
     bar = _progress(nstep * len(runs), progress)
     totals: list[dict[str, float]] = [{} for _ in runs]

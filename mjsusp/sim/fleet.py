@@ -18,7 +18,6 @@ import numpy as np
 
 from mjsusp import driving
 from mjsusp.controller import CLIMB_TIME_CONSTANT
-from mjsusp.errors import SimulationDiverged
 from mjsusp.mjcf import TruckModel, hub_rest_height
 from mjsusp.sim import kernel as k
 from mjsusp.sim.lockstep import Share, driving_steps, run_in_lockstep, shares_of
@@ -202,6 +201,13 @@ class Fleet:
         st[k.S_HUB_VX_R], st[k.S_HUB_VZ_R] = data.sensordata[a[k.I_VEL_R]], data.sensordata[a[k.I_VEL_R] + 2]
         self.previous_sensors[i] = data.sensordata
 
+    def started(self) -> list[mujoco.MjData]:
+        """An ``MjData`` for each truck, started (:meth:`start`)."""
+        datas = [mujoco.MjData(tm.model) for tm in self.truck_models]
+        for i, data in enumerate(datas):
+            self.start(i, data)
+        return datas
+
     def integrators(self, i: int) -> dict[str, list[float]] | None:
         """Truck ``i``'s integrators now: ξ (m s, front and rear) and the time each has held at a limit (s,
         anti-windup); None without integral action."""
@@ -260,30 +266,3 @@ def step_fleet(fleet: Fleet, datas: Sequence[mujoco.MjData], nstep: int, chunk_s
     warnings)`` gets every chunk of each truck's records."""
     shares = [DrivingShare(fleet, part, datas[part], chunk_steps) for part in shares_of(fleet.n, nthread)]
     run_in_lockstep(shares, nstep, chunk_steps, take_chunk)
-
-
-def run_single(fleet: Fleet, data: mujoco.MjData, nstep: int, chunk_steps: int, take_chunk) -> None:
-    """Step truck 0 of ``fleet`` alone on ``data`` (started) for ``nstep`` steps (and one beyond, for the last
-    row's accelerations); ``take_chunk(start, rows, warnings)`` gets every chunk of records."""
-    step_fleet(fleet, [data], nstep, chunk_steps, 1, lambda _, start, rows, warnings: take_chunk(start, rows, warnings))
-
-
-def run_batch(fleet: Fleet, nstep: int, chunk_steps: int, nthread: int, take_chunk) -> None:
-    """Step every truck of ``fleet``, each on an ``MjData`` of its own started here, on ``nthread`` threads (0: all
-    CPUs); ``take_chunk(truck, start, rows)`` gets every chunk of each truck's records.
-
-    Raises SimulationDiverged where MuJoCo's warnings rose in a truck's simulation.
-    """
-    datas = [mujoco.MjData(tm.model) for tm in fleet.truck_models]
-    for i, data in enumerate(datas):
-        fleet.start(i, data)
-
-    def take(truck: int, start: int, rows: np.ndarray, warnings: int) -> None:
-        if warnings:
-            raise SimulationDiverged(
-                f"truck {truck} of the batch diverged before t = {(start + rows.shape[0] - 1) * fleet.dt:.4f} s: "
-                f"MuJoCo raised {warnings} warning(s) (try a smaller --dt)"
-            )
-        take_chunk(truck, start, rows)
-
-    step_fleet(fleet, datas, nstep, chunk_steps, nthread, take)
