@@ -60,7 +60,6 @@ and their loop stays one matrix product a step. A scheduled design without integ
 
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import dataclass
 from functools import lru_cache
@@ -69,7 +68,7 @@ from typing import Any
 
 import numpy as np
 
-from mjsusp.errors import InputError, shown
+from mjsusp.errors import InputError, is_finite_number, shown
 from mjsusp.linear import DEFAULT_PLANT, PLANTS, VARIANTS, quarter_pair_on_half_car_state
 from mjsusp.lqr import SCHEDULE_CARGOS, Gains, GainSchedule, default_integral_weights, design_gains, gain_schedule
 from mjsusp.resources import controllers_dir
@@ -243,7 +242,7 @@ def _cached_schedule(
 
 def _number(data: dict, key: str, source: str, default: float) -> float:
     value = data.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+    if not is_finite_number(value) or value <= 0:
         raise InputError(f"{source}: {key} must be a positive number, got {value!r}")
     return float(value)
 
@@ -269,7 +268,7 @@ def _check_weights(raw: dict, source: str) -> None:
             raise InputError(f"{source}: weights.{key} must be a list of numbers, got {values!r}")
         for index, value in enumerate(values):
             name = f"{source}: weights.{key}[{index}]"
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            if not is_finite_number(value):
                 raise InputError(f"{name} must be a finite number, got {value!r}")
             if not 0 <= value <= MAX_WEIGHT:
                 raise InputError(f"{name} = {shown(value)} is outside 0..{MAX_WEIGHT:g}")
@@ -338,7 +337,7 @@ def design_from_dict(data: dict[str, Any], name: str, source: str | None = None)
         _number(power, "rear", f"{source}: power_limit", DEFAULT_POWER_LIMITS[1]),
     )
     cargo = data.get("design_cargo", DEFAULT_DESIGN_CARGO)
-    if isinstance(cargo, bool) or not isinstance(cargo, (int, float)) or not math.isfinite(cargo) or cargo < 0:
+    if not is_finite_number(cargo) or cargo < 0:
         raise InputError(f"{source}: design_cargo must be a cargo mass ≥ 0 kg, got {cargo!r}")
     return ControllerDesign(
         name=name,
@@ -378,7 +377,7 @@ def _skyhook_design(data: dict[str, Any], name: str, source: str) -> ControllerD
             raise InputError(f"{source}: skyhook.{key} must be [front, rear] in N s/m, got {pair!r}")
         for index, value in enumerate(pair):
             where = f"{source}: skyhook.{key}[{index}]"
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            if not is_finite_number(value):
                 raise InputError(f"{where} must be a finite number of N s/m, got {value!r}")
             if not 0 <= value <= MAX_DAMPING:
                 raise InputError(f"{where} = {shown(value)} is outside 0..{MAX_DAMPING:g} N s/m")
@@ -413,7 +412,7 @@ def _schedule(data: dict[str, Any], approach: str, source: str) -> tuple[float, 
     if not isinstance(cargos, list) or len(cargos) < 2:
         raise InputError(f"{source}: schedule_cargos must be a list of at least two cargo masses (kg), got {cargos!r}")
     for value in cargos:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+        if not is_finite_number(value) or value < 0:
             raise InputError(f"{source}: schedule_cargos must be cargo masses ≥ 0 kg, got {value!r}")
     if any(b <= a for a, b in zip(cargos, cargos[1:])):
         raise InputError(f"{source}: schedule_cargos must increase, got {cargos!r}")
@@ -421,7 +420,7 @@ def _schedule(data: dict[str, Any], approach: str, source: str) -> tuple[float, 
 
 
 def _integral_weight(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    if not is_finite_number(value):
         raise InputError(f"{name} must be a finite number, got {value!r}")
     if not 0 < value <= MAX_WEIGHT:
         raise InputError(f"{name} = {shown(value)} is outside (0, {MAX_WEIGHT:g}] (an integrator needs a weight > 0)")

@@ -1,5 +1,7 @@
 """Exceptions of the package that callers catch (kept free of heavy imports, for the command line)."""
 
+import math
+
 
 class InputError(ValueError):
     """A user mistake: a bad value, file or option. The message is one line naming the bad value.
@@ -10,6 +12,11 @@ class InputError(ValueError):
 
 class SimulationDiverged(RuntimeError):
     """The simulation blew up or left its validity envelope; the message names the time and the quantity."""
+
+
+def is_finite_number(value: object) -> bool:
+    """Whether ``value`` is an int or float (not a bool) and finite: what a number in an input file must be."""
+    return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
 
 
 def shown(value: object) -> str:

@@ -18,7 +18,6 @@ linearised about the truck as the complex model drives it, its CG ``cg_above_hub
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -26,7 +25,7 @@ import control as ct
 import numpy as np
 
 from mjsusp import defaults, errata
-from mjsusp.errors import InputError
+from mjsusp.errors import InputError, is_finite_number
 from mjsusp.vehicle import GRAVITY, AxleParameters, LoadedTruck
 
 Variant = Literal["physical", "thesis"]
@@ -128,7 +127,7 @@ def _check_plant(plant: str, variant: str, speed: float) -> None:
             "the driving plant is built on the physical variant (the thesis variant reproduces the "
             "printed tables of the standard plant)"
         )
-    if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed) or speed < 0:
+    if not is_finite_number(speed) or speed < 0:
         raise InputError(f"speed must be a number of m/s ≥ 0, got {speed!r}")
 
 

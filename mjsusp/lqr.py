@@ -18,7 +18,7 @@ import control as ct
 import numpy as np
 
 from mjsusp import defaults, errata
-from mjsusp.errors import InputError
+from mjsusp.errors import InputError, is_finite_number
 from mjsusp.linear import (
     DEFAULT_PLANT,
     LinearModel,
@@ -233,7 +233,7 @@ def check_integral_weights(
     if len(values) != 2:
         raise InputError(f"{source} must be two numbers (front, rear), got {integral!r}")
     for value in values:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        if not is_finite_number(value) or value <= 0:
             raise InputError(
                 f"{source} must be finite numbers > 0 (an unweighed integrator is never stabilized), got {value!r}"
             )

@@ -601,3 +601,13 @@ def test_a_sweep_beyond_its_size_is_refused_before_any_run_is_made_or_checked(tm
     assert not (tmp_path / "sweep").exists()
     with pytest.raises(InputError, match=r"\(1 × 100001 × 1 × 1 × 1\)"):
         sweep.grid(["passive"], range(defaults.MAX_SWEEP_RUNS + 1))
+
+
+@pytest.mark.parametrize(
+    "value, finite", [(1, True), (-2.5, True), (0.0, True), (True, False), (float("nan"), False),
+                      (float("-inf"), False), ("3", False), (None, False), ([1.0], False)],
+)  # fmt: skip
+def test_a_number_in_an_input_file_is_an_int_or_float_not_a_bool_and_finite(value, finite):
+    from mjsusp.errors import is_finite_number
+
+    assert is_finite_number(value) is finite

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 from mjsusp import defaults
 from mjsusp.designs import ControllerDesign, load_design
-from mjsusp.errors import InputError, shown
+from mjsusp.errors import InputError, is_finite_number, shown
 from mjsusp.road import MAX_ROAD_LENGTH, Road, check_road_spec, make_road
 from mjsusp.vehicle import Vehicle, check_vehicle
 
@@ -90,7 +90,7 @@ class RunSpec:
                 continue
             if self.mode != "nonlinear":
                 raise InputError(f"{name.replace('_', '-')} needs mode nonlinear (the truck that drives itself)")
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+            if not is_finite_number(value) or value < 0:
                 raise InputError(f"{name.replace('_', '-')} must be a non-negative number, got {value!r}")
         if self.mode == "nonlinear" and self.initial_state is not None:
             raise InputError("initial state is for the linear and limited modes; a nonlinear run starts at rest")
