@@ -195,8 +195,7 @@ def run_recorded(
     without integral action or a constant-speed run.
     """
     if run.driving:
-        with mujoco_warnings_collected():
-            return _run_driving(run, recorders, progress)
+        return run_driving_batch([run], [tuple(recorders)], 1, progress)[0]
     run_steps(run, recorders, progress)
     return None
 
@@ -204,13 +203,6 @@ def run_recorded(
 def _command(run: PreparedRun) -> DriveCommand:
     spec = run.spec
     return DriveCommand(spec.speed, spec.engine_torque, spec.engine_off_at)
-
-
-def _run_driving(
-    run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None
-) -> dict[str, list[float]] | None:
-    """Step the complex model, one truck (:func:`run_driving_batch` of one)."""
-    return run_driving_batch([run], [tuple(recorders)], 1, progress)[0]
 
 
 def _driving_chunk(run: PreparedRun, start: int, rows: np.ndarray) -> Chunk:
