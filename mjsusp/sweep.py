@@ -172,7 +172,7 @@ def flat_row(summary: dict[str, Any]) -> dict[str, Any]:
 
 def run_batch(specs: Sequence[RunSpec]) -> list[dict[str, Any]]:
     """Simulate one batch (:func:`mjsusp.rollout.simulate_many`) and return its records; what a dask worker runs."""
-    return [record(result) for result in simulate_many(specs, progress=False)]
+    return records(simulate_many(specs, progress=False))
 
 
 def prepare_batch(specs: Sequence[RunSpec]) -> list[PreparedRun]:
