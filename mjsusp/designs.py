@@ -267,11 +267,15 @@ def _check_weights(raw: dict, source: str) -> None:
         if not isinstance(values, list):
             raise InputError(f"{source}: weights.{key} must be a list of numbers, got {values!r}")
         for index, value in enumerate(values):
-            name = f"{source}: weights.{key}[{index}]"
-            if not is_finite_number(value):
-                raise InputError(f"{name} must be a finite number, got {value!r}")
-            if not 0 <= value <= MAX_WEIGHT:
-                raise InputError(f"{name} = {shown(value)} is outside 0..{MAX_WEIGHT:g}")
+            _check_entry(value, f"{source}: weights.{key}[{index}]", MAX_WEIGHT)
+
+
+def _check_entry(value: Any, where: str, bound: float, unit: str = "") -> None:
+    """InputError naming ``where`` unless ``value`` is a finite number in 0..``bound`` (``unit``: for the message)."""
+    if not is_finite_number(value):
+        raise InputError(f"{where} must be a finite number{' of ' + unit if unit else ''}, got {value!r}")
+    if not 0 <= value <= bound:
+        raise InputError(f"{where} = {shown(value)} is outside 0..{bound:g}{' ' + unit if unit else ''}")
 
 
 def design_from_dict(data: dict[str, Any], name: str, source: str | None = None) -> ControllerDesign:
@@ -376,11 +380,7 @@ def _skyhook_design(data: dict[str, Any], name: str, source: str) -> ControllerD
         if not isinstance(pair, list) or len(pair) != 2:
             raise InputError(f"{source}: skyhook.{key} must be [front, rear] in N s/m, got {pair!r}")
         for index, value in enumerate(pair):
-            where = f"{source}: skyhook.{key}[{index}]"
-            if not is_finite_number(value):
-                raise InputError(f"{where} must be a finite number of N s/m, got {value!r}")
-            if not 0 <= value <= MAX_DAMPING:
-                raise InputError(f"{where} = {shown(value)} is outside 0..{MAX_DAMPING:g} N s/m")
+            _check_entry(value, f"{source}: skyhook.{key}[{index}]", MAX_DAMPING, "N s/m")
         values[key] = (float(pair[0]), float(pair[1]))
     for index, axle in enumerate(("front", "rear")):
         low, high = values["b_min"][index], values["b_max"][index]
