@@ -14,7 +14,19 @@ from mjsusp.errors import SimulationDiverged
 from mjsusp.rollout import RunSpec, _simulate_batch, prepare, simulate, simulate_many, simulate_prepared_many
 from mjsusp.sim.checks import mujoco_warnings_collected
 from mjsusp.sim.lockstep import STOP, Share, Stopped, _stage_all, run_in_lockstep, shares_of
-from mjsusp.sim.native import F_QVEL, F_XFRC, FIELDS, STEP1, STEP2, DataFields, step_functions, view, view3
+from mjsusp.sim.native import (
+    F_QVEL,
+    F_XFRC,
+    FIELDS,
+    STEP1,
+    STEP2,
+    DataFields,
+    step_functions,
+    time_callback,
+    timers_off,
+    view,
+    view3,
+)
 
 
 def _model(mode: str = "nonlinear") -> mujoco.MjModel:
@@ -182,3 +194,44 @@ def test_setting_stop_stops_a_run_in_lockstep_before_its_next_chunk():
     finally:
         STOP.clear()
     assert share.stepped == [0]  # the chunk in flight ends; no other starts
+
+
+def test_timers_are_off_inside_and_what_was_there_is_back_after_nested_and_concurrent_blocks():
+    before = time_callback()
+    inner_open, release = threading.Event(), threading.Event()
+
+    def other_thread():
+        with timers_off():
+            inner_open.set()
+            release.wait(5.0)
+
+    with timers_off():
+        assert time_callback() is None
+        worker = threading.Thread(target=other_thread)
+        worker.start()
+        assert inner_open.wait(5.0)
+        with timers_off():
+            assert time_callback() is None
+    assert time_callback() is None  # the other thread's block is still open
+    release.set()
+    worker.join()
+    assert time_callback() == before
+
+
+def test_mujoco_counts_its_steps_but_times_nothing_with_the_timers_off_and_the_lockstep_steps_with_them_off():
+    model = _model("limited")
+    data = mujoco.MjData(model)
+    with timers_off():
+        mujoco.mj_step(model, data)
+    assert data.timer[mujoco.mjtTimer.mjTIMER_STEP].number == 1
+    assert data.timer[mujoco.mjtTimer.mjTIMER_STEP].duration == 0.0
+
+    class _TimedShare(_CountingShare):
+        def step(self, start: int, count: int, buffers: tuple[np.ndarray, ...]) -> None:
+            super().step(start, count, buffers)
+            seen.append(time_callback())
+
+    before, seen = time_callback(), []
+    run_in_lockstep([_TimedShare()], 13, 5, lambda *_: None)
+    assert seen == [None, None, None]
+    assert time_callback() == before

@@ -42,6 +42,7 @@ from mjsusp.sim.native import (
     STEP2,
     DataFields,
     call_mujoco,
+    timers_off,
     view,
     view3,
 )
@@ -202,10 +203,10 @@ def run_in_lockstep(shares: Sequence[Share], nstep: int, chunk_steps: int, take_
 
     A chunk's records are handed on while the next chunk steps (the recorders' numpy work runs beside MuJoCo's
     steps, on a core the steps leave free, or sharing the cores); a failure in them stops the stepping after the
-    chunk in flight.
+    chunk in flight. MuJoCo's timers are off meanwhile (:func:`mjsusp.sim.native.timers_off`).
     """
     plan = [(start, min(chunk_steps, nstep - start)) for start in range(0, nstep, chunk_steps)]
-    with ThreadPoolExecutor(len(shares)) as pool:
+    with timers_off(), ThreadPoolExecutor(len(shares)) as pool:
 
         def launch(index: int) -> list:
             if index == len(plan):

@@ -7,13 +7,20 @@ truck's ``MjData`` arrays in place through their addresses (:class:`DataFields`)
 object, so it runs without the GIL (``nogil``) and two of them step two sets of trucks on two cores at once.
 
 The functions' addresses are arguments of the compiled code, not constants in it, so that numba can cache it.
+
+MuJoCo's profiling timers (``MjData.timer``) read a clock through ``mjcb_time`` some 20 times a step, and the
+bindings (mujoco 4) install a clock there by default, which ``mujoco.set_mjcb_time(None)`` puts back: the steps
+run under :func:`timers_off`, which sets the pointer itself to NULL, the C API's "no timers" (measured on a host
+whose clock read costs ~0.25 µs: 10.4 against 5.5 µs a raw ``mj_step`` of a run's model).
 """
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import functools
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import mujoco
@@ -30,15 +37,21 @@ FIELDS = (
 
 
 @functools.lru_cache(maxsize=1)
-def step_functions() -> np.ndarray:
-    """The addresses of ``mj_step1``, ``mj_step2`` and ``mj_forward`` in the MuJoCo library that the bindings
-    loaded (int64, in that order)."""
+def _library() -> ctypes.CDLL:
+    """The MuJoCo library that the bindings loaded (the loader returns the library already loaded)."""
     names = [path for path in Path(mujoco.__file__).parent.glob("libmujoco.so*")]
     names += [path for path in Path(mujoco.__file__).parent.glob("libmujoco*.dylib")]
     names += [path for path in Path(mujoco.__file__).parent.glob("mujoco*.dll")]
     if not names:
         raise RuntimeError(f"no MuJoCo library beside {mujoco.__file__}")
-    library = ctypes.CDLL(str(names[0]))  # the bindings' own: the loader returns the library already loaded
+    return ctypes.CDLL(str(names[0]))
+
+
+@functools.lru_cache(maxsize=1)
+def step_functions() -> np.ndarray:
+    """The addresses of ``mj_step1``, ``mj_step2`` and ``mj_forward`` in the MuJoCo library that the bindings
+    loaded (int64, in that order)."""
+    library = _library()
     return np.array(
         [ctypes.cast(getattr(library, name), ctypes.c_void_p).value for name in ("mj_step1", "mj_step2", "mj_forward")],
         dtype=np.int64,
@@ -46,6 +59,37 @@ def step_functions() -> np.ndarray:
 
 
 STEP1, STEP2, FORWARD = range(3)
+
+
+def time_callback() -> int | None:
+    """The address in MuJoCo's ``mjcb_time`` now (None: no timers)."""
+    return ctypes.c_void_p.in_dll(_library(), "mjcb_time").value
+
+
+_TIMING = threading.Lock()
+_TIMERS_BEFORE: list[int | None] = []  # while a block of timers_off is open in any thread: the callback it found
+_TIMERS_OPEN = [0]  # how many such blocks are open
+
+
+@contextlib.contextmanager
+def timers_off() -> Iterator[None]:
+    """MuJoCo's timers off (``mjcb_time`` NULL) while the block runs; the callback there before is back after it.
+
+    Blocks may run at once in several threads: the timers are off while any is open, and the last to close puts
+    back what the first found."""
+    pointer = ctypes.c_void_p.in_dll(_library(), "mjcb_time")
+    with _TIMING:
+        if not _TIMERS_OPEN[0]:
+            _TIMERS_BEFORE[:] = [pointer.value]
+            pointer.value = None
+        _TIMERS_OPEN[0] += 1
+    try:
+        yield
+    finally:
+        with _TIMING:
+            _TIMERS_OPEN[0] -= 1
+            if not _TIMERS_OPEN[0]:
+                pointer.value = _TIMERS_BEFORE[0]
 
 
 @intrinsic

@@ -25,6 +25,7 @@ from mjsusp.errors import InputError
 from mjsusp.lqr import estimate_cargo
 from mjsusp.mjcf import TruckModel, sprung_share
 from mjsusp.road import Road, flat_road
+from mjsusp.sim.native import timers_off
 from mjsusp.sim.spec import RunSpec, generated_road
 from mjsusp.vehicle import GRAVITY
 
@@ -173,12 +174,13 @@ def static_deflections(truck_model: TruckModel) -> np.ndarray:
     previous = data.sensordata.copy()
     steps = max(1, round(REST_TIME / model.opt.timestep))
     total = np.zeros(2)
-    for _ in range(steps):
-        mujoco.mj_step1(model, data)
-        data.ctrl[:] = law.K @ data.sensordata + law.K_previous @ previous + law.offset_at(0)
-        previous[:] = data.sensordata
-        mujoco.mj_step2(model, data)
-        total += [data.qpos[joint.qpos] for joint in joints]
+    with timers_off():
+        for _ in range(steps):
+            mujoco.mj_step1(model, data)
+            data.ctrl[:] = law.K @ data.sensordata + law.K_previous @ previous + law.offset_at(0)
+            previous[:] = data.sensordata
+            mujoco.mj_step2(model, data)
+            total += [data.qpos[joint.qpos] for joint in joints]
     return total / steps - springref + empty_rest
 
 
