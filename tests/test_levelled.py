@@ -238,12 +238,25 @@ def test_the_schedule_takes_the_cargo_the_truck_senses_not_the_spec_s(monkeypatc
     light = prepare(RunSpec(controller="passive", cargo=6000.0, road="flat", duration=1.0, mode="linear"))
     reading = preparing.static_deflections(light.truck_model)
     monkeypatch.setattr(preparing, "static_deflections", lambda truck_model: reading)
+    preparing.clear_caches()  # what an earlier run of a 12 t truck sensed is kept
     run = prepare(RunSpec(controller=design, cargo=12000.0, road="flat", duration=1.0))
     assert run.law.known_cargo == pytest.approx(6000.0, rel=0.02)
     gain, integral = design.law_gains(run.truck_model.truck, run.law.known_cargo)
     np.testing.assert_array_equal(run.law.gain, gain)
     np.testing.assert_array_equal(run.law.integral_gain, integral)
     assert not np.allclose(run.law.gain, design.law_gains(run.truck_model.truck, 12000.0)[0])
+
+
+def test_a_truck_senses_its_cargo_once_for_all_its_runs(monkeypatch):
+    preparing.clear_caches()
+    calls = []
+    measure = preparing.static_deflections
+    monkeypatch.setattr(preparing, "static_deflections", lambda truck_model: calls.append(1) or measure(truck_model))
+    specs = [RunSpec(controller="ride_quality_quarter_levelled", cargo=9000.0, road=road, duration=1.0, seed=seed)
+             for road, seed in (("flat", 0), ("iso-C", 1), ("iso-C", 2))]  # fmt: skip
+    known = {prepare(spec).law.known_cargo for spec in specs}
+    assert len(calls) == 1 and len(known) == 1
+    assert known.pop() == pytest.approx(9000.0, rel=0.02)
 
 
 def test_the_summary_says_which_cargo_the_law_used():

@@ -40,6 +40,7 @@ def clear_caches() -> None:
     _level_road.cache_clear()
     generated_road.cache_clear()
     _truck_model.cache_clear()
+    _sensed_cargo.cache_clear()
 
 
 @functools.lru_cache(maxsize=32)
@@ -97,7 +98,7 @@ def prepare(spec: RunSpec, visuals: bool = False) -> PreparedRun:
     if spec.mode == "nonlinear":
         return _prepare_driving(spec, design, truck, road, visuals)
     limited = spec.mode == "limited"
-    known = sensed_cargo(_truck_model(truck, road, None, False, spec.dt)) if design.scheduled else None
+    known = _sensed_cargo(_truck_model(truck, road, None, False, spec.dt)) if design.scheduled else None
     truck_model = _truck_model(truck, road, design.force_limit if limited else None, limited, spec.dt, visuals)
     # one step beyond the run, so that the last snapshot's command has its road input too
     t = spec.dt * np.arange(spec.nstep + 2)
@@ -141,7 +142,7 @@ def _prepare_driving(spec: RunSpec, design: ControllerDesign, truck, road: Road,
         visuals=visuals,
     )
     proxy = _truck_model(truck, _level_road(), None, False, spec.dt)  # one a truck, whatever its road
-    known = sensed_cargo(proxy) if design.scheduled else None
+    known = _sensed_cargo(proxy) if design.scheduled else None
     no_road = (np.zeros(1), np.zeros(1))
     check_timestep(design, proxy, feedback_law(proxy, design, no_road, no_road, False, known), spec.dt)
     law = feedback_law(truck_model, design, no_road, no_road, apply_limits=True, known_cargo=known)
@@ -188,3 +189,10 @@ def sensed_cargo(truck_model: TruckModel) -> float:
     """The cargo (kg) the truck of ``truck_model`` knows it carries: :func:`mjsusp.lqr.estimate_cargo` of its
     :func:`static_deflections` at rest (load sensing)."""
     return estimate_cargo(static_deflections(truck_model), truck_model.truck.vehicle)
+
+
+@functools.lru_cache(maxsize=32)
+def _sensed_cargo(truck_model: TruckModel) -> float:
+    """:func:`sensed_cargo`, kept for each model (one a truck, timestep and road, as ``_truck_model`` keeps them):
+    every run of a truck senses the same cargo, and each sensing is 0.5 s of steps in Python."""
+    return sensed_cargo(truck_model)
