@@ -10,18 +10,23 @@ Prints, each against raw ``mj_step`` in the same run (control held, nothing else
 * the wall time of the 100-run gain-set study (180 s each, constant speed, both cores);
 * the wall time of ``mjsusp reproduce`` (the main job), in a fresh folder.
 
-The reference is the model ``mjsusp mjcf`` exports (its visual geoms, MuJoCo's own dampers, ``implicitfast``);
-the raw step of the model a run steps (no visual geoms, the package's dampers, ``Euler``: the same trajectory
-bit for bit) is printed beside it. Each figure is the best of ``--repeat`` tries; ``--short`` leaves out the
-last two (minutes). Usage: ``python scripts/bench.py [--repeat 2] [--duration 10] [--short]``.
+The reference is the model ``mjsusp mjcf`` exports (its visual geoms, MuJoCo's own dampers, ``implicitfast``),
+stepped as a plain loop of ``mujoco.mj_step`` gets it (MuJoCo's timers on: the bindings' clock); the raw step of
+that model with the timers off (as the engine steps, :func:`mjsusp.sim.native.timers_off`) and of the model a
+run steps (no visual geoms, the package's dampers, ``Euler``: the same trajectory bit for bit, timers off) are
+printed beside it, and each ratio against the exported model with its timers off too. Each figure is the best
+of ``--repeat`` tries; ``--short`` leaves out the last two (minutes); reproduce's line gives its CPU time too.
+Usage: ``python scripts/bench.py [--repeat 2] [--duration 10] [--short]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import os
 import platform
+import resource
 import subprocess
 import sys
 import tempfile
@@ -33,6 +38,7 @@ import numpy as np
 
 from mjsusp.mjcf import TruckModel, exported_spec
 from mjsusp.rollout import RunSpec, prepare, simulate, simulate_many, simulate_prepared_many
+from mjsusp.sim.native import timers_off
 
 CARGOS = (0.0, 4500.0, 9000.0, 13500.0, 18000.0)
 
@@ -47,10 +53,10 @@ def best(function, repeat: int) -> float:
     return min(times)
 
 
-def raw_step_time(spec: RunSpec, repeat: int, exported: bool, steps: int = 20_000) -> float:
+def raw_step_time(spec: RunSpec, repeat: int, exported: bool, timers: bool = True, steps: int = 20_000) -> float:
     """s per raw ``mj_step`` (tire actuators at their static load, nothing else in the loop) of the model
     ``mjsusp mjcf`` exports for ``spec`` (``exported``: visual geoms, MuJoCo's own dampers, implicitfast) or of
-    the model the run itself steps (no visual geoms, the package's dampers, Euler)."""
+    the model the run itself steps (no visual geoms, the package's dampers, Euler); MuJoCo's timers on or off."""
     if exported:
         truck, road = spec.vehicle.loaded(spec.cargo), spec.make_road()
         model_spec = exported_spec(truck, road, spec.mode, spec.design().force_limit, spec.dt)
@@ -64,8 +70,9 @@ def raw_step_time(spec: RunSpec, repeat: int, exported: bool, steps: int = 20_00
         mujoco.mj_resetData(model, data)
         data.qvel[tm.drive.qvel] = spec.speed
         data.ctrl[[tm.tire_front, tm.tire_rear]] = tm.tire_preload
-        for _ in range(steps):
-            mujoco.mj_step(model, data)
+        with contextlib.nullcontext() if timers else timers_off():
+            for _ in range(steps):
+                mujoco.mj_step(model, data)
 
     return best(loop, repeat) / steps
 
@@ -86,13 +93,14 @@ def main() -> None:
     modes = ("linear", "limited", "nonlinear")
     # every raw step measured before any run, side by side (measured after the runs, one came out 12 % slower)
     raws = {mode: raw_step_time(dataclasses.replace(base, mode=mode), args.repeat, True) for mode in modes}
+    bare = {mode: raw_step_time(dataclasses.replace(base, mode=mode), args.repeat, True, False) for mode in modes}
     raw_nonlinear = raws["nonlinear"]
     for mode in modes:
         spec = dataclasses.replace(base, mode=mode)
-        raw, own = raws[mode], raw_step_time(spec, args.repeat, False)
+        raw, own = raws[mode], raw_step_time(spec, args.repeat, False, False)
         run = best(lambda spec=spec: simulate(spec, progress=False), args.repeat) / spec.nstep
-        print(f"  {mode:<9} raw {raw * 1e6:5.2f} us (own model {own * 1e6:5.2f}), run {run * 1e6:5.2f} us   "
-              f"ratio {raw / run:.2f}")  # fmt: skip
+        print(f"  {mode:<9} raw {raw * 1e6:5.2f} us (timers off {bare[mode] * 1e6:5.2f}, own model {own * 1e6:5.2f}), "
+              f"run {run * 1e6:5.2f} us   ratio {raw / run:.2f} ({bare[mode] / run:.2f} timers off)")  # fmt: skip
 
     print("\nthe complex model batched (runs of 4 s, prepared beforehand), per truck-step, against raw mj_step:")
     for n in (1, 8, 32, 128):
@@ -102,12 +110,13 @@ def main() -> None:
             wall = best(lambda runs=runs, threads=threads: simulate_prepared_many(runs, threads, False), args.repeat)
             per = wall / (n * specs[0].nstep)
             print(f"  N = {n:3d}, {threads} thread{'s' if threads > 1 else ' '}: {per * 1e6:6.2f} us   "
-                  f"ratio {raw_nonlinear / per:.2f}")  # fmt: skip
+                  f"ratio {raw_nonlinear / per:.2f} ({bare['nonlinear'] / per:.2f} timers off)")  # fmt: skip
 
     specs = [dataclasses.replace(base, duration=60.0, seed=i, cargo=CARGOS[i % len(CARGOS)]) for i in range(32)]
     wall = best(lambda: simulate_many(specs, nthread=2, progress=False), 1)
     per = wall / (32 * specs[0].nstep)
-    print(f"\nsweep of 32 complex-model runs x 60 s, both cores: {wall:6.1f} s   ratio {raw_nonlinear / per:.2f}")
+    print(f"\nsweep of 32 complex-model runs x 60 s, both cores: {wall:6.1f} s   ratio {raw_nonlinear / per:.2f} "
+          f"({bare['nonlinear'] / per:.2f} timers off)")  # fmt: skip
 
     if args.short:
         return
@@ -120,8 +129,11 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()
         command = [sys.executable, "-m", "mjsusp.cli", "--quiet", "reproduce", "--out", folder]
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
-        print(f"mjsusp reproduce (full): {time.perf_counter() - start:6.1f} s")
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+        print(f"mjsusp reproduce (full): {time.perf_counter() - start:6.1f} s ({cpu:.0f} s of CPU)")
 
 
 if __name__ == "__main__":

@@ -167,9 +167,10 @@ def snapshot_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
     tm, spec = run.truck_model, run.spec
     s = chunk.sensordata
     index = np.arange(chunk.start, chunk.start + s.shape[0])
+    by_column = np.ascontiguousarray(s.T)  # one pass (a column at a time is a pass each); the buffer is reused
 
     def column(at: int) -> np.ndarray:
-        return s[:, at].copy()  # the buffer is reused by the next chunk
+        return by_column[at]
 
     def sensor(name: str, component: int = 0) -> np.ndarray:
         return column(tm.sensors[name].start + component)
