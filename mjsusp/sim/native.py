@@ -8,10 +8,10 @@ object, so it runs without the GIL (``nogil``) and two of them step two sets of 
 
 The functions' addresses are arguments of the compiled code, not constants in it, so that numba can cache it.
 
-MuJoCo's profiling timers (``MjData.timer``) read a clock through ``mjcb_time`` some 20 times a step, and the
+MuJoCo's profiling timers (``MjData.timer``) read a clock through ``mjcb_time`` at every stage of a step, and the
 bindings (mujoco 4) install a clock there by default, which ``mujoco.set_mjcb_time(None)`` puts back: the steps
-run under :func:`timers_off`, which sets the pointer itself to NULL, the C API's "no timers" (measured on a host
-whose clock read costs ~0.25 µs: 10.4 against 5.5 µs a raw ``mj_step`` of a run's model).
+run under :func:`timers_off`, which sets the pointer itself to NULL, the C API's "no timers" (on a host whose
+clock read costs ~0.3 µs, a plain ``mj_step`` loop of a run's model took 6.4 µs a step with them, 5.3 without).
 """
 
 from __future__ import annotations
