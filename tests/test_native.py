@@ -235,3 +235,16 @@ def test_mujoco_counts_its_steps_but_times_nothing_with_the_timers_off_and_the_l
     run_in_lockstep([_TimedShare()], 13, 5, lambda *_: None)
     assert seen == [None, None, None]
     assert time_callback() == before
+
+
+def test_without_mujoco_s_timer_symbol_the_block_runs_as_the_timers_are(monkeypatch):
+    from mjsusp.sim import native
+
+    before = time_callback()
+    monkeypatch.setattr(native, "_time_pointer", lambda: None)
+    ran = []
+    with native.timers_off():
+        ran.append(True)
+    assert ran == [True]
+    monkeypatch.undo()
+    assert time_callback() == before

@@ -61,9 +61,18 @@ def step_functions() -> np.ndarray:
 STEP1, STEP2, FORWARD = range(3)
 
 
+def _time_pointer() -> ctypes.c_void_p | None:
+    """MuJoCo's ``mjcb_time`` itself (None where the library does not export it)."""
+    try:
+        return ctypes.c_void_p.in_dll(_library(), "mjcb_time")
+    except ValueError:
+        return None
+
+
 def time_callback() -> int | None:
     """The address in MuJoCo's ``mjcb_time`` now (None: no timers)."""
-    return ctypes.c_void_p.in_dll(_library(), "mjcb_time").value
+    pointer = _time_pointer()
+    return None if pointer is None else pointer.value
 
 
 _TIMING = threading.Lock()
@@ -76,8 +85,11 @@ def timers_off() -> Iterator[None]:
     """MuJoCo's timers off (``mjcb_time`` NULL) while the block runs; the callback there before is back after it.
 
     Blocks may run at once in several threads: the timers are off while any is open, and the last to close puts
-    back what the first found."""
-    pointer = ctypes.c_void_p.in_dll(_library(), "mjcb_time")
+    back what the first found. Where the library does not export ``mjcb_time``, the block runs as the timers are."""
+    pointer = _time_pointer()
+    if pointer is None:
+        yield
+        return
     with _TIMING:
         if not _TIMERS_OPEN[0]:
             _TIMERS_BEFORE[:] = [pointer.value]
