@@ -93,11 +93,13 @@ def main() -> None:
     modes = ("linear", "limited", "nonlinear")
     # every raw step measured before any run, side by side (measured after the runs, one came out 12 % slower)
     raws = {mode: raw_step_time(dataclasses.replace(base, mode=mode), args.repeat, True) for mode in modes}
-    bare = {mode: raw_step_time(dataclasses.replace(base, mode=mode), args.repeat, True, False) for mode in modes}
+    bare = {
+        m: raw_step_time(dataclasses.replace(base, mode=m), args.repeat, exported=True, timers=False) for m in modes
+    }
     raw_nonlinear = raws["nonlinear"]
     for mode in modes:
         spec = dataclasses.replace(base, mode=mode)
-        raw, own = raws[mode], raw_step_time(spec, args.repeat, False, False)
+        raw, own = raws[mode], raw_step_time(spec, args.repeat, exported=False, timers=False)
         run = best(lambda spec=spec: simulate(spec, progress=False), args.repeat) / spec.nstep
         print(f"  {mode:<9} raw {raw * 1e6:5.2f} us (timers off {bare[mode] * 1e6:5.2f}, own model {own * 1e6:5.2f}), "
               f"run {run * 1e6:5.2f} us   ratio {raw / run:.2f} ({bare[mode] / run:.2f} timers off)")  # fmt: skip

@@ -248,3 +248,20 @@ def test_without_mujoco_s_timer_symbol_the_block_runs_as_the_timers_are(monkeypa
     assert ran == [True]
     monkeypatch.undo()
     assert time_callback() == before
+
+
+def test_a_shared_setting_is_set_by_the_first_block_and_put_back_by_the_last():
+    from mjsusp.sim.native import SharedSetting
+
+    store, writes = {"value": "theirs"}, []
+
+    def put(value):
+        writes.append(value)
+        store["value"] = value
+
+    setting = SharedSetting(lambda: store["value"], put)
+    with setting.held("ours"):
+        with setting.held("ours"):
+            assert store["value"] == "ours"
+        assert store["value"] == "ours"
+    assert store["value"] == "theirs" and writes == ["ours", "theirs"]

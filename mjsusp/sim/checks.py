@@ -21,6 +21,7 @@ import numpy as np
 from mjsusp import driving
 from mjsusp.errors import SimulationDiverged
 from mjsusp.mjcf import hub_rest_height
+from mjsusp.sim.native import SharedSetting
 from mjsusp.sim.prepare import PreparedRun
 from mjsusp.sim.recorders import Chunk
 from mjsusp.sim.spec import ROAD_MARGIN
@@ -168,7 +169,7 @@ def _check_warnings(chunk: Chunk, dt: float, warnings: int) -> None:
 
 _COLLECTORS: list[list[str]] = []  # the lists of the blocks collecting MuJoCo's warnings now, in any thread
 _COLLECTING = threading.Lock()
-_HANDLER_BEFORE: list = []  # the handler the first of them replaced
+_HANDLER = SharedSetting(mujoco.get_mju_user_warning, mujoco.set_mju_user_warning)
 
 
 def _collect(message: str) -> None:
@@ -180,21 +181,18 @@ def _collect(message: str) -> None:
 def mujoco_warnings_collected() -> Iterator[list[str]]:
     """Collect MuJoCo's warnings (which it would print to stderr) into a list while the block runs.
 
-    Blocks may run at once in several threads: MuJoCo's handler is the package's while any is open, and each
-    block's list gets every warning raised meanwhile (the runs' own checks count each truck's warnings)."""
+    Blocks may run at once in several threads: MuJoCo's handler is the package's while any is open
+    (:class:`mjsusp.sim.native.SharedSetting`), and each block's list gets every warning raised meanwhile (the
+    runs' own checks count each truck's warnings)."""
     messages: list[str] = []
     with _COLLECTING:
-        if not _COLLECTORS:
-            _HANDLER_BEFORE[:] = [mujoco.get_mju_user_warning()]
-            mujoco.set_mju_user_warning(_collect)
         _COLLECTORS.append(messages)
     try:
-        yield messages
+        with _HANDLER.held(_collect):
+            yield messages
     finally:
         with _COLLECTING:
             del _COLLECTORS[next(i for i, m in enumerate(_COLLECTORS) if m is messages)]
-            if not _COLLECTORS:
-                mujoco.set_mju_user_warning(_HANDLER_BEFORE[0])
 
 
 def check_driving_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:

@@ -20,8 +20,9 @@ import contextlib
 import ctypes
 import functools
 import threading
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -61,6 +62,34 @@ def step_functions() -> np.ndarray:
 STEP1, STEP2, FORWARD = range(3)
 
 
+class SharedSetting:
+    """A process-wide MuJoCo setting (a callback) that blocks in any thread hold at one value: the first block to
+    open sets it, the last to close puts back what the first found. ``get`` reads it, ``put`` writes it."""
+
+    def __init__(self, get: Callable[[], Any], put: Callable[[Any], None]) -> None:
+        self._get, self._put = get, put
+        self._lock = threading.Lock()
+        self._open = 0  # blocks open now
+        self._before: Any = None  # what the first of them found
+
+    @contextlib.contextmanager
+    def held(self, value: Any) -> Iterator[None]:
+        """The setting at ``value`` while the block runs (and while any other block holds it)."""
+        with self._lock:
+            if not self._open:
+                self._before = self._get()
+                self._put(value)
+            self._open += 1
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._open -= 1
+                if not self._open:
+                    self._put(self._before)
+
+
+@functools.lru_cache(maxsize=1)
 def _time_pointer() -> ctypes.c_void_p | None:
     """MuJoCo's ``mjcb_time`` itself (None where the library does not export it)."""
     try:
@@ -75,33 +104,19 @@ def time_callback() -> int | None:
     return None if pointer is None else pointer.value
 
 
-_TIMING = threading.Lock()
-_TIMERS_BEFORE: list[int | None] = []  # while a block of timers_off is open in any thread: the callback it found
-_TIMERS_OPEN = [0]  # how many such blocks are open
+def _put_time_callback(address: int | None) -> None:
+    _time_pointer().value = address
 
 
-@contextlib.contextmanager
-def timers_off() -> Iterator[None]:
+_TIME_CALLBACK = SharedSetting(time_callback, _put_time_callback)
+
+
+def timers_off() -> contextlib.AbstractContextManager[None]:
     """MuJoCo's timers off (``mjcb_time`` NULL) while the block runs; the callback there before is back after it.
 
-    Blocks may run at once in several threads: the timers are off while any is open, and the last to close puts
-    back what the first found. Where the library does not export ``mjcb_time``, the block runs as the timers are."""
-    pointer = _time_pointer()
-    if pointer is None:
-        yield
-        return
-    with _TIMING:
-        if not _TIMERS_OPEN[0]:
-            _TIMERS_BEFORE[:] = [pointer.value]
-            pointer.value = None
-        _TIMERS_OPEN[0] += 1
-    try:
-        yield
-    finally:
-        with _TIMING:
-            _TIMERS_OPEN[0] -= 1
-            if not _TIMERS_OPEN[0]:
-                pointer.value = _TIMERS_BEFORE[0]
+    Blocks may run at once in several threads: the timers are off while any is open (:class:`SharedSetting`).
+    Where the library does not export ``mjcb_time``, the block runs as the timers are."""
+    return contextlib.nullcontext() if _time_pointer() is None else _TIME_CALLBACK.held(None)
 
 
 @intrinsic
