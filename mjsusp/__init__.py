@@ -11,11 +11,11 @@ from typing import Any
 __version__ = "0.2.0"
 
 _LAZY = {
-    "Gains": "mjsusp.lqr",
-    "design_gains": "mjsusp.lqr",
-    "LoadedTruck": "mjsusp.vehicle",
-    "Vehicle": "mjsusp.vehicle",
-    "load_vehicle": "mjsusp.vehicle",
+    "Gains": "mjsusp.design.lqr",
+    "design_gains": "mjsusp.design.lqr",
+    "LoadedTruck": "mjsusp.model.vehicle",
+    "Vehicle": "mjsusp.model.vehicle",
+    "load_vehicle": "mjsusp.model.vehicle",
 }
 __all__ = ["Gains", "LoadedTruck", "Vehicle", "design_gains", "load_vehicle", "__version__"]
 

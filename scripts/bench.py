@@ -36,7 +36,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from mjsusp.mjcf import TruckModel, exported_spec
+from mjsusp.model.mjcf import TruckModel, exported_spec
 from mjsusp.rollout import RunSpec, prepare, simulate, simulate_many, simulate_prepared_many
 from mjsusp.sim.native import timers_off
 
@@ -122,7 +122,7 @@ def main() -> None:
 
     if args.short:
         return
-    from mjsusp.experiments import gain_set_study
+    from mjsusp.study.experiments import gain_set_study
 
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()
@@ -130,7 +130,7 @@ def main() -> None:
         print(f"\ngain-set study, {len(rows)} runs x 180 s (linear, both cores): {time.perf_counter() - start:6.1f} s")
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()
-        command = [sys.executable, "-m", "mjsusp.cli", "--quiet", "reproduce", "--out", folder]
+        command = [sys.executable, "-m", "mjsusp.app.cli", "--quiet", "reproduce", "--out", folder]
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -1,7 +1,7 @@
 """Calibrate the rough road's RMS height: RMS heave acceleration of the passive truck on it.
 
-The linear passive half car (``mjsusp.linear.half_car``, physical variant), driven at constant speed over
-``mjsusp.road.rough_road``: the front wheel starts one wheelbase ahead of the road's first sample and the rear
+The linear passive half car (``mjsusp.design.linear.half_car``, physical variant), driven at constant speed over
+``mjsusp.model.road.rough_road``: the front wheel starts one wheelbase ahead of the road's first sample and the rear
 wheel follows it with a delay of wheelbase/speed; the inputs are the road velocities under the wheels. Prints
 the RMS of the CG's vertical acceleration for the empty truck and for 18 t of cargo, for a few seeds, and the
 height RMS that would give ``--target`` m/s² on the empty truck.
@@ -19,9 +19,9 @@ import argparse
 import control as ct
 import numpy as np
 
-from mjsusp import road as roads
-from mjsusp.linear import half_car
-from mjsusp.vehicle import LoadedTruck, Vehicle
+from mjsusp.design.linear import half_car
+from mjsusp.model import road as roads
+from mjsusp.model.vehicle import LoadedTruck, Vehicle
 
 
 def heave_rms(truck: LoadedTruck, road: roads.Road, speed: float, duration: float) -> float:

@@ -21,7 +21,7 @@ import dm_env  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mjsusp import env as truck_env  # noqa: E402
-from mjsusp.designs import load_design  # noqa: E402
+from mjsusp.laws.designs import load_design  # noqa: E402
 
 DEFAULT_DESIGNS = ("ride_quality_half", "road_holding_half", "ride_quality_quarter")
 Policy = Callable[[dm_env.TimeStep], np.ndarray]

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from mjsusp.gl import choose_backend
+from mjsusp.app.gl import choose_backend
 
 choose_backend()  # MUJOCO_GL for off-screen rendering (EGL, else OSMesa), before any test module imports mujoco
 
@@ -31,15 +31,15 @@ class CliResult:
 def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     """Run ``mjsusp`` as a user would, in a fresh interpreter (for the few tests that need a real process)."""
     return subprocess.run(
-        [sys.executable, "-m", "mjsusp.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=600
+        [sys.executable, "-m", "mjsusp.app.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=600
     )
 
 
 @pytest.fixture
 def cli(capsys):
-    """Run ``mjsusp.cli.main`` in this process (fast: no interpreter start) and capture what it prints."""
-    from mjsusp import progress
-    from mjsusp.cli import main
+    """Run ``mjsusp.app.cli.main`` in this process (fast: no interpreter start) and capture what it prints."""
+    from mjsusp.app.cli import main
+    from mjsusp.core import progress
 
     def run(*args: str) -> CliResult:
         capsys.readouterr()  # drop what came before

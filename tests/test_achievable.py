@@ -8,11 +8,10 @@ import shutil
 import numpy as np
 import pytest
 
-from mjsusp import sweep
-from mjsusp.designs import load_design
+from mjsusp.laws.designs import load_design
+from mjsusp.model.vehicle import load_vehicle
 from mjsusp.rollout import RunSpec, simulate_many
-from mjsusp.study import achievable, pareto
-from mjsusp.vehicle import load_vehicle
+from mjsusp.study import achievable, pareto, sweep
 
 NAN = math.nan
 
@@ -325,8 +324,8 @@ def test_half_efficiency_draws_twice_the_positive_work_and_an_ideal_supply_the_n
 
 
 def test_the_section_is_an_experiment_of_its_own_and_of_reproduce():
-    from mjsusp.cli import build_parser
-    from mjsusp.reproduce import EXPERIMENTS, TITLES
+    from mjsusp.app.cli import build_parser
+    from mjsusp.study.reproduce import EXPERIMENTS, TITLES
 
     assert "achievable" in EXPERIMENTS and TITLES["achievable"] == "what active suspension can achieve"
     args = build_parser().parse_args(["experiment", "achievable", "--quick", "--out", "study"])

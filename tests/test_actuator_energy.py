@@ -7,10 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from mjsusp.errors import InputError
+from mjsusp.core.errors import InputError
+from mjsusp.model.vehicle import ActuatorParameters, Vehicle, load_vehicle, vehicle_to_toml
 from mjsusp.rollout import RunSpec, simulate, simulate_many
-from mjsusp.sweep import grid, run_sweep
-from mjsusp.vehicle import ActuatorParameters, Vehicle, load_vehicle, vehicle_to_toml
+from mjsusp.study.sweep import grid, run_sweep
 
 MODES = ("linear", "limited", "nonlinear")
 

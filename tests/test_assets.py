@@ -1,7 +1,8 @@
 """The MJCF templates (assets/mjcf) against the package's defaults, so that the two cannot drift apart.
 
 ``truck.xml`` holds the empty default truck (cargo 0, CG 0.6 m above the hubs, road starting at x = 0). Every
-truck number it prints must be what :mod:`mjsusp.vehicle`'s defaults give; the numbers :mod:`mjsusp.mjcf` uses as
+truck number it prints must be what :mod:`mjsusp.model.vehicle`'s defaults give; the numbers :mod:`mjsusp.model.mjcf`
+uses as
 they are (axes, gears, no contact, sensors, integrator) must be what the code expects. Placeholders that
 ``mjcf.build_spec`` always overwrites and that follow no vehicle default (axle/wheel mass split, axle inertia,
 visual layout, heightfield) are not checked: see assets/mjcf/README.md.
@@ -13,10 +14,12 @@ from xml.etree import ElementTree
 
 import pytest
 
-from mjsusp import defaults, designs, mjcf
-from mjsusp.controller import STATE_SENSORS, VELOCITY_SENSORS
-from mjsusp.resources import assets_dir
-from mjsusp.vehicle import GRAVITY, Vehicle
+from mjsusp.core import defaults
+from mjsusp.core.resources import assets_dir
+from mjsusp.laws import designs
+from mjsusp.laws.controller import STATE_SENSORS, VELOCITY_SENSORS
+from mjsusp.model import mjcf
+from mjsusp.model.vehicle import GRAVITY, Vehicle
 
 VEHICLE = Vehicle()
 EMPTY = VEHICLE.loaded(0.0)
@@ -60,7 +63,7 @@ def number(element: ElementTree.Element, attribute: str) -> float:
     return value
 
 
-# ------------------------------------------------------------------------------ numbers from mjsusp.vehicle
+# ------------------------------------------------------------------------------ numbers from mjsusp.model.vehicle
 
 
 def test_chassis_is_the_empty_sprung_body(truck):

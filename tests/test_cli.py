@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from mjsusp.lqr import design_gains
+from mjsusp.design.lqr import design_gains
 
 
 def test_gains_json_is_the_fixed_interface(cli):
@@ -151,7 +151,8 @@ def test_errata_listing(cli):
 
 def test_cli_and_python_share_their_defaults():
     """The README's Python block and the CLI with the same arguments give the same run."""
-    from mjsusp import cli, rollout
+    from mjsusp import rollout
+    from mjsusp.app import cli
 
     args = cli.build_parser().parse_args(
         ["simulate", "--controller", "ride_quality_half", "--cargo", "9000", "--road", "iso-C", "--duration", "30",
@@ -171,7 +172,7 @@ def test_version_is_the_package_s(cli):
 
 
 def test_designs_lists_every_shipped_design_with_its_cargo(cli):
-    from mjsusp.resources import controllers_dir
+    from mjsusp.core.resources import controllers_dir
 
     result = cli("designs", "--json")
     designs = json.loads(result.stdout)
@@ -180,8 +181,8 @@ def test_designs_lists_every_shipped_design_with_its_cargo(cli):
 
 
 def test_simulate_help_names_every_road_design_and_default(cli):
-    from mjsusp import defaults
-    from mjsusp.road import ROAD_SPECS
+    from mjsusp.core import defaults
+    from mjsusp.model.road import ROAD_SPECS
 
     text = " ".join(cli("simulate", "--help").stdout.split())
     for road in ROAD_SPECS:
@@ -197,7 +198,7 @@ def test_light_commands_import_neither_mujoco_nor_python_control(command):
     import sys
 
     probe = (
-        "import sys; from mjsusp.cli import main\n"
+        "import sys; from mjsusp.app.cli import main\n"
         "try:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
         "heavy = sorted(m for m in ('mujoco', 'control', 'scipy', 'dm_control', 'matplotlib') if m in sys.modules)\n"
         "print('HEAVY', heavy, file=sys.stderr)"
@@ -220,7 +221,7 @@ def test_importing_the_environment_is_silent_without_a_display():
 
 def test_a_bug_is_not_reported_as_bad_input(cli, monkeypatch):
     """Only InputError becomes exit 2; a ValueError from inside (numpy's, say) shows as the bug it is."""
-    from mjsusp import cli as cli_module
+    from mjsusp.app import cli as cli_module
 
     def broken(args):
         raise ValueError("operands could not be broadcast together")
@@ -234,8 +235,8 @@ def test_gains_come_back_from_the_cache_without_python_control(tmp_path, monkeyp
     import subprocess
     import sys
 
-    from mjsusp.gain_cache import cached_gains, gains_key
-    from mjsusp.vehicle import Vehicle
+    from mjsusp.design.gain_cache import cached_gains, gains_key
+    from mjsusp.model.vehicle import Vehicle
 
     monkeypatch.setenv("MJSUSP_CACHE", str(tmp_path))
     first = cached_gains("quarter", "road_holding", 4500.0, "thesis", None)
@@ -246,7 +247,7 @@ def test_gains_come_back_from_the_cache_without_python_control(tmp_path, monkeyp
         "quarter", "road_holding", 4500.0, "thesis", None
     )
     probe = (
-        "import sys, json; from mjsusp.cli import main\n"
+        "import sys, json; from mjsusp.app.cli import main\n"
         "main(['gains', '--approach', 'quarter', '--weights', 'road_holding', '--cargo', '4500', '--variant',"
         " 'thesis', '--json'])\n"
         "print('control' in sys.modules, file=sys.stderr)"
@@ -258,7 +259,7 @@ def test_gains_come_back_from_the_cache_without_python_control(tmp_path, monkeyp
 
 
 def test_gains_of_the_driving_plant_with_integral_action(cli):
-    from mjsusp.lqr import design_gains
+    from mjsusp.design.lqr import design_gains
 
     result = cli("gains", "--approach", "half", "--weights", "ride_quality", "--cargo", "18000", "--plant", "driving",
                  "--integral", "--json")  # fmt: skip

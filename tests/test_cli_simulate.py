@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjsusp.driving import TRACE_EXTRA
+from mjsusp.model.driving import TRACE_EXTRA
 from mjsusp.rollout import DRIVING_TRACE_COLUMNS, TRACE_COLUMNS
 
 

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from mjsusp.designs import load_design, shipped_design_names
-from mjsusp.linear import half_car
-from mjsusp.vehicle import HORSEPOWER, Vehicle
+from mjsusp.design.linear import half_car
+from mjsusp.laws.designs import load_design, shipped_design_names
+from mjsusp.model.vehicle import HORSEPOWER, Vehicle
 
 EXPECTED = {
     "passive",

@@ -6,12 +6,13 @@ import math
 import numpy as np
 import pytest
 
-from mjsusp import driving
-from mjsusp.designs import load_design
-from mjsusp.mjcf import hub_rest_height
-from mjsusp.road import Road, make_road
+from mjsusp.design.pitch_stability import pitch_stability
+from mjsusp.laws.designs import load_design
+from mjsusp.model import driving
+from mjsusp.model.mjcf import hub_rest_height
+from mjsusp.model.road import Road, make_road
+from mjsusp.model.vehicle import GRAVITY, HORSEPOWER, Vehicle
 from mjsusp.rollout import RunSpec, prepare, run_recorded, simulate
-from mjsusp.vehicle import GRAVITY, HORSEPOWER, Vehicle
 
 VEHICLE = Vehicle()
 
@@ -118,16 +119,16 @@ def test_pitch_stability_of_spring_cancelling_designs():
     # to 9 t and fail at 18 t; with the CG at the hubs' height nothing overturns.
     for cargo in (0.0, 9000.0, 18000.0):
         truck = VEHICLE.loaded(cargo)
-        passive = driving.pitch_stability(truck, load_design("passive").feedback_gain(truck))
+        passive = pitch_stability(truck, load_design("passive").feedback_gain(truck))
         assert passive["stable"] and passive["pitch_stiffness"] > 20 * passive["overturning_stiffness"]
         assert passive["overturning_stiffness"] == pytest.approx(0.6 * truck.sprung_mass * GRAVITY)
-        quarter = driving.pitch_stability(truck, load_design("ride_quality_quarter").feedback_gain(truck))
+        quarter = pitch_stability(truck, load_design("ride_quality_quarter").feedback_gain(truck))
         assert not quarter["stable"] and quarter["pitch_stiffness"] < quarter["overturning_stiffness"]
     half = load_design("ride_quality_half")
-    assert driving.pitch_stability(VEHICLE.loaded(9000.0), half.feedback_gain(VEHICLE.loaded(9000.0)))["stable"]
-    assert not driving.pitch_stability(VEHICLE.loaded(18000.0), half.feedback_gain(VEHICLE.loaded(18000.0)))["stable"]
+    assert pitch_stability(VEHICLE.loaded(9000.0), half.feedback_gain(VEHICLE.loaded(9000.0)))["stable"]
+    assert not pitch_stability(VEHICLE.loaded(18000.0), half.feedback_gain(VEHICLE.loaded(18000.0)))["stable"]
     low = dataclasses.replace(VEHICLE, body=dataclasses.replace(VEHICLE.body, cg_above_hubs=0.0)).loaded(18000.0)
-    assert driving.pitch_stability(low, load_design("ride_quality_quarter").feedback_gain(low))["stable"]
+    assert pitch_stability(low, load_design("ride_quality_quarter").feedback_gain(low))["stable"]
 
 
 # ------------------------------------------------------------------------------------------- driving runs
@@ -349,7 +350,7 @@ def test_driving_options_are_checked():
 
 
 def test_the_truck_leaving_the_road_is_reported():
-    from mjsusp.errors import SimulationDiverged
+    from mjsusp.core.errors import SimulationDiverged
 
     short = Road("short", np.zeros(1001))  # 50 m: the truck needs 200
     with pytest.raises(SimulationDiverged, match="end of road short"):

@@ -8,33 +8,33 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjsusp.designs import design_from_dict
-from mjsusp.errors import InputError
-from mjsusp.linear import (
+from mjsusp.core.errors import InputError
+from mjsusp.design.linear import (
     PLANTS,
     cruise_loads,
     driving_half_car_matrices,
     half_car,
     quarter_car,
 )
-from mjsusp.linearise import (
-    STATES,
-    augmented_plant,
-    half_car_modes,
-    linearise,
-    matched_modes,
-)
-from mjsusp.lqr import (
+from mjsusp.design.lqr import (
     SCHEDULE_CARGOS,
     default_integral_weights,
     design_gains,
     estimate_cargo,
     gain_schedule,
 )
-from mjsusp.mjcf import TruckModel
-from mjsusp.road import flat_road
-from mjsusp.vehicle import GRAVITY, Vehicle
-from mjsusp.weights import weight_names, weight_set
+from mjsusp.design.pitch_stability import augmented_plant
+from mjsusp.design.weights import weight_names, weight_set
+from mjsusp.laws.designs import design_from_dict
+from mjsusp.model.mjcf import TruckModel
+from mjsusp.model.road import flat_road
+from mjsusp.model.vehicle import GRAVITY, Vehicle
+from mjsusp.sim.linearise import (
+    STATES,
+    half_car_modes,
+    linearise,
+    matched_modes,
+)
 
 VEHICLE = Vehicle()
 CARGO_GRID = tuple(float(c) for c in np.arange(0.0, 18000.1, 1500.0))

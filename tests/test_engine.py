@@ -1,5 +1,5 @@
 """The compiled complex model (mjsusp.sim.kernel, mjsusp.sim.fleet) against the scalar statement of the model
-(mjsusp.driving.DrivingTruck), and a batch of trucks against each truck alone."""
+(mjsusp.sim.scalar_truck.DrivingTruck), and a batch of trucks against each truck alone."""
 
 from __future__ import annotations
 
@@ -7,18 +7,19 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjsusp import driving
-from mjsusp.driving import DriveCommand as Command
+from mjsusp.model import driving
+from mjsusp.model.driving import DriveCommand as Command
 from mjsusp.rollout import RunSpec, prepare
 from mjsusp.sim import kernel
 from mjsusp.sim.fleet import Fleet, step_fleet
+from mjsusp.sim.scalar_truck import DrivingTruck
 
 
 def _scalar_rows(spec: RunSpec) -> np.ndarray:
     run = prepare(spec)
     model = run.truck_model.model
     data = mujoco.MjData(model)
-    truck = driving.DrivingTruck(run.truck_model, run.law, driving.DriveCommand(spec.speed), spec.dt)
+    truck = DrivingTruck(run.truck_model, run.law, driving.DriveCommand(spec.speed), spec.dt)
     truck.start(data, spec.speed)
     rows = np.zeros((spec.nstep + 1, len(driving.COLUMNS)))
     for step in range(spec.nstep + 1):

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from mjsusp import env as truck_env
-from mjsusp.designs import load_design
-from mjsusp.mjcf import hub_rest_height
+from mjsusp.laws.designs import load_design
+from mjsusp.model.mjcf import hub_rest_height
 
 SHORT = 1.0  # s, the episode length of the quick tests
 

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjsusp import experiments as ex
-from mjsusp import reproduce
+from mjsusp.analysis.validate import QUANTITIES, overlay_figure
 from mjsusp.rollout import RunSpec
-from mjsusp.validate import QUANTITIES, overlay_figure
+from mjsusp.study import experiments as ex
+from mjsusp.study import reproduce
 
 UNIT = re.compile(r"\((m|m/s|m/s²|rad|rad/s²|N|kN|W|kW|J|kJ|kJ/km|s|–)\)$")
 

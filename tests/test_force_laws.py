@@ -1,4 +1,5 @@
-"""The complex model's force laws stated once (mjsusp/force_laws.py) and the power limit (mjsusp.controller), against
+"""The complex model's force laws stated once (mjsusp/model/force_laws.py) and the power limit
+(mjsusp.laws.controller), against
 independent statements."""
 
 from __future__ import annotations
@@ -9,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from mjsusp import driving, force_laws
-from mjsusp.vehicle import Vehicle
+from mjsusp.model import driving, force_laws
+from mjsusp.model.vehicle import Vehicle
 
 VEHICLE = Vehicle()
 
@@ -99,7 +100,7 @@ def test_the_compiled_laws_are_their_python_statements():
 
 
 def test_the_power_limit_is_numpys_clip_of_the_force_to_p_over_v():
-    from mjsusp.controller import VELOCITY_EPSILON, power_limited_force
+    from mjsusp.laws.controller import VELOCITY_EPSILON, power_limited_force
 
     generator = np.random.default_rng(11)
     forces = np.concatenate([generator.normal(scale=5e4, size=400), [1e5, -1e5, 0.0, math.nan, 3.0]])

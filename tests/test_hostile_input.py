@@ -1,6 +1,6 @@
 """Hostile input: sizes beyond what a machine holds, malformed files, odd output targets, damaged sweep stores.
 
-Each case runs ``mjsusp.cli.main`` in this process and expects exit code 2 with one line on stderr naming the
+Each case runs ``mjsusp.app.cli.main`` in this process and expects exit code 2 with one line on stderr naming the
 bad value (stderr is captured at the file-descriptor level, so that MuJoCo's own warnings would show too), and
 nothing simulated or written. One test runs the command line in a process of its own, to send it SIGTERM.
 """
@@ -24,16 +24,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjsusp import defaults, render, road, rollout, signals, sweep
-from mjsusp.cli import main
-from mjsusp.designs import MAX_WEIGHT
-from mjsusp.errors import InputError
-from mjsusp.lqr import design_gains
-from mjsusp.road import MAX_ROAD_LENGTH, Road
+from mjsusp import rollout
+from mjsusp.app import render
+from mjsusp.app.cli import main
+from mjsusp.core import defaults, signals
+from mjsusp.core.errors import InputError
+from mjsusp.design.lqr import design_gains
+from mjsusp.design.weights import WeightSet
+from mjsusp.laws.designs import MAX_WEIGHT
+from mjsusp.model import road
+from mjsusp.model.road import MAX_ROAD_LENGTH, Road
+from mjsusp.model.vehicle import Vehicle
 from mjsusp.rollout import MAX_SPEED, MAX_STEPS, MAX_TRACE_ROWS, MIN_DT, RunResult, RunSpec, write_atomically
-from mjsusp.sweep import Store, run_key, run_sweep
-from mjsusp.vehicle import Vehicle
-from mjsusp.weights import WeightSet
+from mjsusp.study import sweep
+from mjsusp.study.sweep import Store, run_key, run_sweep
 
 RUN = ("--controller", "passive", "--cargo", "0", "--road", "rough")
 MJCF = ("--cargo", "0", "--road", "rough")
@@ -504,7 +508,7 @@ def test_a_sighup_ends_a_block_through_system_exit_and_a_handler_of_the_callers_
 
 @pytest.mark.slow
 def test_a_render_killed_with_sigterm_removes_its_temporary_file(tmp_path):
-    command = [sys.executable, "-m", "mjsusp.cli", "render", *RUN, "--mode", "linear", "--duration", "10",
+    command = [sys.executable, "-m", "mjsusp.app.cli", "render", *RUN, "--mode", "linear", "--duration", "10",
                "--slowdown", "10", "--width", "64", "--height", "48", "--out", str(tmp_path / "truck.mp4")]  # fmt: skip
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
@@ -563,7 +567,7 @@ def test_a_bad_value_leaves_no_output_folder(cli, tmp_path):
 
 def test_sigterm_ends_a_command_through_system_exit(cli, monkeypatch):
     """kill (SIGTERM) unwinds the command like Ctrl-C does, so that files being written are removed."""
-    from mjsusp import cli as cli_module
+    from mjsusp.app import cli as cli_module
 
     def killed(args):
         os.kill(os.getpid(), signal.SIGTERM)
@@ -608,6 +612,6 @@ def test_a_sweep_beyond_its_size_is_refused_before_any_run_is_made_or_checked(tm
                       (float("-inf"), False), ("3", False), (None, False), ([1.0], False)],
 )  # fmt: skip
 def test_a_number_in_an_input_file_is_an_int_or_float_not_a_bool_and_finite(value, finite):
-    from mjsusp.errors import is_finite_number
+    from mjsusp.core.errors import is_finite_number
 
     assert is_finite_number(value) is finite

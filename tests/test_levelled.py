@@ -11,17 +11,18 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjsusp import driving
-from mjsusp.designs import design_from_dict, load_design
-from mjsusp.driving import DriveCommand as Command
-from mjsusp.errors import InputError
-from mjsusp.linearise import linearise
-from mjsusp.lqr import SCHEDULE_CARGOS, default_integral_weights
-from mjsusp.road import custom_events
+from mjsusp.core.errors import InputError
+from mjsusp.design.lqr import SCHEDULE_CARGOS, default_integral_weights
+from mjsusp.design.pitch_stability import pitch_stability
+from mjsusp.laws.designs import design_from_dict, load_design
+from mjsusp.model import driving
+from mjsusp.model.driving import DriveCommand as Command
+from mjsusp.model.road import custom_events
+from mjsusp.model.vehicle import HORSEPOWER, Vehicle
 from mjsusp.rollout import RunSpec, prepare, simulate, simulate_many
 from mjsusp.sim import kernel
 from mjsusp.sim.fleet import Fleet, step_fleet
-from mjsusp.vehicle import HORSEPOWER, Vehicle
+from mjsusp.sim.linearise import linearise
 
 THESIS = (
     "ride_quality_quarter",
@@ -92,7 +93,7 @@ def test_levelled_designs_are_stable_on_the_complex_model_at_every_cargo():
             slowest = lin.eigenvalues(gain, integral).real.max()
             assert slowest < -0.4, f"{design.name} at {cargo:g} kg: {slowest:.3f} 1/s"
             if cargo in CARGOS:
-                stability = driving.pitch_stability(lin.truck, gain, integral)
+                stability = pitch_stability(lin.truck, gain, integral)
                 assert stability["stable"] and stability["max_real_part"] < -0.4  # (the complex model's slowest
                 # may be the cruise's speed mode, −1.0…−2.3 1/s, which the driving plant does not hold)
 
@@ -100,8 +101,8 @@ def test_levelled_designs_are_stable_on_the_complex_model_at_every_cargo():
 def test_the_thesis_designs_pitch_stability_is_judged_as_before():
     truck = VEHICLE.loaded(18000.0)
     gain = load_design("ride_quality_half").feedback_gain(truck)
-    assert driving.pitch_stability(truck, gain) == driving.pitch_stability(truck, gain, None)
-    assert not driving.pitch_stability(truck, gain)["stable"]
+    assert pitch_stability(truck, gain) == pitch_stability(truck, gain, None)
+    assert not pitch_stability(truck, gain)["stable"]
 
 
 # --------------------------------------------------------------------------------------- the integrators

@@ -3,14 +3,14 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from mjsusp.linear import (
+from mjsusp.design.linear import (
     HALF_CAR_STATES,
     half_car,
     quarter_car,
     quarter_car_states,
     quarter_pair_on_half_car_state,
 )
-from mjsusp.vehicle import Vehicle
+from mjsusp.model.vehicle import Vehicle
 
 
 def half_car_by_lagrange(truck):
@@ -90,7 +90,7 @@ def test_half_car_thesis_variant_differs_only_by_its_errata():
     physical, thesis = half_car(truck), half_car(truck, "thesis")
     a, b = round(truck.cg_to_front, 3), round(truck.cg_to_rear, 3)
     assert thesis.truck.cg_to_front == a and thesis.truck.cg_to_rear == b
-    from mjsusp.linear import half_car_matrices
+    from mjsusp.design.linear import half_car_matrices
 
     rounded, _, _ = half_car_matrices(thesis.truck)
     difference = thesis.A - rounded

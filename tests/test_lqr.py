@@ -4,12 +4,12 @@ import control as ct
 import numpy as np
 import pytest
 
-from mjsusp.gain_table import matches_printed
-from mjsusp.linear import LinearModel, half_car, quarter_car
-from mjsusp.lqr import cost_output, design_gains, lqr_gain
-from mjsusp.thesis_tables import CARGOS, MISPRINTS, TABLES
-from mjsusp.vehicle import Vehicle
-from mjsusp.weights import WeightSet, weight_names, weight_set
+from mjsusp.design.gain_table import matches_printed
+from mjsusp.design.linear import LinearModel, half_car, quarter_car
+from mjsusp.design.lqr import cost_output, design_gains, lqr_gain
+from mjsusp.design.thesis_tables import CARGOS, MISPRINTS, TABLES
+from mjsusp.design.weights import WeightSet, weight_names, weight_set
+from mjsusp.model.vehicle import Vehicle
 
 
 @pytest.mark.parametrize("weights", ["ride_quality", "road_holding", "heavily_road_holding"])

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from mjsusp import metrics
+from mjsusp.analysis import metrics
+from mjsusp.design.weights import weight_set
+from mjsusp.model.vehicle import HORSEPOWER, Vehicle
 from mjsusp.rollout import TRACE_COLUMNS, RunResult, RunSpec, simulate
-from mjsusp.vehicle import HORSEPOWER, Vehicle
-from mjsusp.weights import weight_set
 
 # ISO 2631-1:1997 Table 3, Wk (×1000 in the standard) at the one-third-octave band centres, Hz.
 ISO_WK_TABLE = {

@@ -6,10 +6,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjsusp.mjcf import VIEWER_SENSORS, TruckModel, build_model, build_spec, exported_spec, scene_path, to_xml
-from mjsusp.resources import assets_dir, controllers_dir
-from mjsusp.road import Road
-from mjsusp.vehicle import GRAVITY, LoadedTruck, Vehicle
+from mjsusp.core.resources import assets_dir, controllers_dir
+from mjsusp.model.mjcf import VIEWER_SENSORS, TruckModel, build_model, build_spec, exported_spec, scene_path, to_xml
+from mjsusp.model.road import Road
+from mjsusp.model.vehicle import GRAVITY, LoadedTruck, Vehicle
 
 CARGOS = [0.0, 4500.0, 9000.0, 13500.0, 18000.0]
 SPRUNG_BODIES = ("chassis", "cargo")

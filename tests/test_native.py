@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjsusp.errors import SimulationDiverged
+from mjsusp.core.errors import SimulationDiverged
 from mjsusp.rollout import RunSpec, _simulate_batch, prepare, simulate, simulate_many, simulate_prepared_many
 from mjsusp.sim.checks import mujoco_warnings_collected
 from mjsusp.sim.lockstep import STOP, Share, Stopped, _stage_all, run_in_lockstep, shares_of

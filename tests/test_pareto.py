@@ -11,11 +11,10 @@ import numpy as np
 import pytest
 from conftest import simulate_row
 
-from mjsusp import sweep
-from mjsusp.designs import design_from_dict, load_design
+from mjsusp.laws.designs import design_from_dict, load_design
+from mjsusp.model.vehicle import Vehicle
 from mjsusp.sim.recorders import STATISTICS, Chunk, StatisticsRecorder
-from mjsusp.study import pareto
-from mjsusp.vehicle import Vehicle
+from mjsusp.study import pareto, sweep
 
 # a tiny search: passive and three quarter-car designs at 0 kg on ISO C, 2 s runs; and a design with all weights 0,
 # which has no stabilising LQR solution
@@ -175,7 +174,7 @@ def test_a_rerun_resumes_from_the_stored_runs(tiny, monkeypatch):
 
 @pytest.mark.slow
 def test_quick_experiment_writes_a_true_front(tmp_path):
-    from mjsusp.reproduce import run_experiment
+    from mjsusp.study.reproduce import run_experiment
 
     text = run_experiment("pareto", tmp_path, quick=True, progress=False)
     table = pareto.read_csv(tmp_path / "pareto.csv")

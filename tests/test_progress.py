@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from mjsusp import progress
+from mjsusp.core import progress
 
 
 @pytest.fixture(autouse=True)
@@ -144,7 +144,7 @@ def test_the_simulation_bar_is_the_labelled_one(capsys):
 
 def test_the_sweep_logs_its_runs(capsys, tmp_path):
     from mjsusp.rollout import RunSpec
-    from mjsusp.sweep import run_sweep
+    from mjsusp.study.sweep import run_sweep
 
     specs = [RunSpec(controller="passive", cargo=m, road="sines", duration=0.5, mode="linear") for m in (0.0, 9000.0)]
     with progress.section("gain-set study", 1, 6):

@@ -12,8 +12,8 @@ import sys
 import numpy as np
 import pytest
 
-from mjsusp import gl
-from mjsusp.render import VideoSpec, ffmpeg_mediapy, layout, make_film, render_png, render_video
+from mjsusp.app import gl
+from mjsusp.app.render import VideoSpec, ffmpeg_mediapy, layout, make_film, render_png, render_video
 from mjsusp.rollout import RunSpec
 
 SPEC = RunSpec(mode="linear", controller="passive", cargo=9000.0, road="rough", speed=20.0, duration=2.0)
@@ -151,7 +151,7 @@ def test_cli_frame_writes_a_png_of_the_given_size(cli, tmp_path):
 def test_cli_names_the_library_when_the_backend_does_not_load(tmp_path):
     env = dict(os.environ, MUJOCO_GL="osmesa")
     result = subprocess.run(
-        [sys.executable, "-m", "mjsusp.cli", *RUN, "--controller", "passive", "--out", str(tmp_path / "x.mp4")],
+        [sys.executable, "-m", "mjsusp.app.cli", *RUN, "--controller", "passive", "--out", str(tmp_path / "x.mp4")],
         capture_output=True,
         text=True,
         env=env,

@@ -3,7 +3,7 @@ import re
 import numpy as np
 import pytest
 
-from mjsusp.experiments import (
+from mjsusp.study.experiments import (
     drive_energy_study,
     energy_verdicts,
     gain_set_verdicts,
@@ -162,8 +162,8 @@ def test_drive_energy_by_event_adds_up(tmp_path):
 def test_a_failure_in_the_main_sections_stops_the_gain_study_beside_them(tmp_path, monkeypatch):
     """reproduce runs the gain-set study in a thread beside sections 2-8: when those fail, the study stops before
     its next chunk of steps (it writes no table), the failure is what the caller sees, and STOP is clear again."""
-    from mjsusp import reproduce as module
     from mjsusp.sim.lockstep import STOP
+    from mjsusp.study import reproduce as module
 
     def fail(*args, **kwargs):
         raise RuntimeError("a section failed")

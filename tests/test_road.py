@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjsusp import road as roads
-from mjsusp.road import (
+from mjsusp.model import road as roads
+from mjsusp.model.road import (
     ISO_8608_GD,
     ROUGH_CUTOFF,
     ROUGH_RMS,

@@ -5,8 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from mjsusp.designs import load_design
-from mjsusp.road import Road
+from mjsusp.laws.designs import load_design
+from mjsusp.model.road import Road
+from mjsusp.model.vehicle import GRAVITY, Vehicle
 from mjsusp.rollout import (
     TRACE_COLUMNS,
     EnergyRecorder,
@@ -20,7 +21,6 @@ from mjsusp.rollout import (
     simulate,
     simulate_prepared,
 )
-from mjsusp.vehicle import GRAVITY, Vehicle
 
 
 def flat_road(length=300.0):
@@ -93,7 +93,7 @@ def test_actuator_force_is_minus_g_x_of_the_logged_state(controller):
     gain = load_design(controller).feedback_gain(truck)
     c = result.column
 
-    def centred(name):  # the law's velocity at the step's middle: 1.5·v_k − 0.5·v_(k−1) (mjsusp.controller)
+    def centred(name):  # the law's velocity at the step's middle: 1.5·v_k − 0.5·v_(k−1) (mjsusp.laws.controller)
         v = c(name)
         return np.concatenate([v[:1], 1.5 * v[1:] - 0.5 * v[:-1]])
 

@@ -1,4 +1,5 @@
-"""The semi-active skyhook design (mjsusp/semiactive.py, controllers/skyhook.toml): a damper that only dissipates."""
+"""The semi-active skyhook design (mjsusp/laws/semiactive.py, controllers/skyhook.toml): a damper that only
+dissipates."""
 
 from __future__ import annotations
 
@@ -11,18 +12,18 @@ import numpy as np
 import pytest
 from conftest import simulate_row
 
-from mjsusp import driving
-from mjsusp.controller import check_timestep, fixed_damping, semi_active_law
-from mjsusp.designs import design_from_dict, load_design
-from mjsusp.errors import InputError
+from mjsusp.core.errors import InputError
+from mjsusp.laws.controller import check_timestep, fixed_damping, semi_active_law
+from mjsusp.laws.designs import design_from_dict, load_design
+from mjsusp.laws.semiactive import DAMPING_COLUMNS, SkyhookParameters, centred, damping
+from mjsusp.model import driving
+from mjsusp.model.vehicle import Vehicle
 from mjsusp.rollout import RunSpec, prepare, simulate, simulate_many
-from mjsusp.semiactive import DAMPING_COLUMNS, SkyhookParameters, centred, damping
 from mjsusp.sim import constant_kernel
 from mjsusp.sim.constant_kernel import Laws
 from mjsusp.sim.engine import run_recorded
 from mjsusp.sim.recorders import DRIVING_TRACE_COLUMNS, TRACE_COLUMNS, trace_column_names
 from mjsusp.study import pareto
-from mjsusp.vehicle import Vehicle
 
 SKYHOOK = load_design("skyhook")
 MODES = ("linear", "limited", "nonlinear")
@@ -294,8 +295,8 @@ def test_a_bad_design_file_gives_exit_2_and_one_line_on_the_command_line(cli, tm
 
 
 def test_the_lqr_paths_refuse_or_skip_skyhook(cli):
-    from mjsusp.linearise import driving_step
-    from mjsusp.lqr import design_gains
+    from mjsusp.design.lqr import design_gains
+    from mjsusp.sim.linearise import driving_step
 
     with pytest.raises(InputError, match="skyhook"):
         design_gains("skyhook", "ride_quality", 0.0)
@@ -393,7 +394,7 @@ def test_a_skyhook_front_design_file_reproduces_its_row_through_the_cli(sky_sear
 def test_a_semi_active_design_is_keyed_by_its_rule():
     """A sweep keys a skyhook design by its rule (a search's designs do not share their stored runs); the other
     designs key as before semi-active designs existed."""
-    from mjsusp.sweep import configuration, run_key
+    from mjsusp.study.sweep import configuration, run_key
 
     base = RunSpec(controller=SKYHOOK, cargo=0.0, road="iso-C", duration=2.0)
     softer = SkyhookParameters((2e4, 4e4), SKYHOOK.skyhook.b_min, SKYHOOK.skyhook.b_max)

@@ -3,7 +3,7 @@ import csv
 import pytest
 
 from mjsusp.rollout import RunSpec
-from mjsusp.sweep import Store, _run_here, batches, grid, run_batch, run_key, run_sweep
+from mjsusp.study.sweep import Store, _run_here, batches, grid, run_batch, run_key, run_sweep
 
 
 def specs():
@@ -120,7 +120,7 @@ def test_cli_sweep_and_bad_input(cli, tmp_path):
 
 
 def test_batches_are_even_within_their_bounds_and_hold_every_run_once():
-    from mjsusp.sweep import BATCH_STEPS, batches
+    from mjsusp.study.sweep import BATCH_STEPS, batches
 
     long = grid(["passive"], [float(c) for c in range(200)], ["rough"], duration=180.0, mode="linear")
     short = grid(["passive"], [float(c) for c in range(70)], ["rough"], duration=8.0, mode="nonlinear")

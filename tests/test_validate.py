@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from mjsusp.validate import Check, linear_modes, mujoco_modes, nrmse
+from mjsusp.analysis.validate import Check, linear_modes, mujoco_modes, nrmse
 
 
 @pytest.mark.slow
@@ -49,7 +49,7 @@ def test_a_wrong_truck_is_caught():
 
 
 def test_driving_checks_leave_out_designs_that_sit_on_their_bushings():
-    from mjsusp.validate import cruise_hold, driving_agreement, driving_geometry
+    from mjsusp.analysis.validate import cruise_hold, driving_agreement, driving_geometry
 
     assert driving_geometry("passive", 9000.0) == 0.6
     assert driving_geometry("ride_quality_half", 9000.0) == 0.0  # 100 kN m/rad < 2 × 96 kN m/rad overturning

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from conftest import DATA
 
-from mjsusp.errors import SimulationDiverged
-from mjsusp.road import Road
+from mjsusp.core.errors import SimulationDiverged
+from mjsusp.model.road import Road
+from mjsusp.model.vehicle import Vehicle
 from mjsusp.rollout import (
     ENVELOPE_GAP,
     ENVELOPE_PITCH,
@@ -18,7 +19,6 @@ from mjsusp.rollout import (
     prepare,
     simulate,
 )
-from mjsusp.vehicle import Vehicle
 
 RADIUS = Vehicle().front.wheel_radius
 #: Flat to x = 60 m, then a step up of 1 m (2 m) over one 5 cm grid cell, level beyond, to 200 m. The front

@@ -4,7 +4,7 @@ import dataclasses
 import pytest
 from conftest import DATA
 
-from mjsusp.vehicle import (
+from mjsusp.model.vehicle import (
     EQ_2_1_COUPLING_BAND,
     GRAVITY,
     THESIS_COUPLING_BAND,

@@ -1,4 +1,4 @@
-"""The simulation of the MuJoCo truck, one thing a module; :mod:`mjsusp.rollout` is the interface scripts use.
+"""The simulation of the MuJoCo truck, one thing a module; :mod:`mjsusp.sim.rollout` is the interface scripts use.
 
 Imports go one way: :mod:`~mjsusp.sim.spec` (what to run) → :mod:`~mjsusp.sim.prepare` (the compiled truck, the
 control law, the road inputs) → :mod:`~mjsusp.sim.recorders`, :mod:`~mjsusp.sim.ledger`, :mod:`~mjsusp.sim.checks`
@@ -6,7 +6,7 @@ and :mod:`~mjsusp.sim.engine` (the stepping loops, the one place that steps MuJo
 (results and their files).
 """
 
-from mjsusp.files import output_file, write_atomically
+from mjsusp.core.files import output_file, write_atomically
 from mjsusp.sim.checks import (
     ENVELOPE_GAP,
     ENVELOPE_PITCH,

@@ -18,9 +18,9 @@ from collections.abc import Iterator
 import mujoco
 import numpy as np
 
-from mjsusp import driving
-from mjsusp.errors import SimulationDiverged
-from mjsusp.mjcf import hub_rest_height
+from mjsusp.core.errors import SimulationDiverged
+from mjsusp.model import driving
+from mjsusp.model.mjcf import hub_rest_height
 from mjsusp.sim.native import SharedSetting
 from mjsusp.sim.prepare import PreparedRun
 from mjsusp.sim.recorders import Chunk

@@ -2,10 +2,10 @@
 
 Every physics step k, for each truck n,
 
-    ctrl = K·s_k + K_previous·s_(k−1) + offset[k]                          (:class:`mjsusp.controller.FeedbackLaw`)
+    ctrl = K·s_k + K_previous·s_(k−1) + offset[k]                          (:class:`mjsusp.laws.controller.FeedbackLaw`)
 
-then the power limit |F·v| ≤ P on the force actuators (:func:`mjsusp.controller.power_limited_force`, compiled), a
-semi-active law's dampers −c·v̂ with c from :func:`mjsusp.semiactive.damping` (compiled) on the law's centred
+then the power limit |F·v| ≤ P on the force actuators (:func:`mjsusp.laws.controller.power_limited_force`, compiled), a
+semi-active law's dampers −c·v̂ with c from :func:`mjsusp.laws.semiactive.damping` (compiled) on the law's centred
 velocities, and, where tire lift-off is modelled, the slack tire: a hub above the height where its tire is free
 (the road + the static load/kt above the hub's rest height) gets the spring's ctrl kt·z_road + the static load,
 whose force the force range then makes exactly 0, damper and all (:func:`mjsusp.sim.engine._slack_tires`).
@@ -23,7 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 from numba import njit
 
-from mjsusp.controller import OFFSET_SUSPENSION, OFFSET_TIRE
+from mjsusp.laws.controller import OFFSET_SUSPENSION, OFFSET_TIRE
 from mjsusp.sim.kernel import _centred, _damping, _power_limited_force
 
 
@@ -31,9 +31,9 @@ class Laws:
     """The arrays :func:`command` takes for a batch of constant-speed runs (one row a truck), made once a run.
 
     ``slack`` is each run's :func:`mjsusp.sim.engine._slack_tires` (empty where lift-off is not modelled: then for
-    every run). The road under the wheels (heights and rates, :class:`mjsusp.controller.FeedbackLaw`) is kept once
+    every run). The road under the wheels (heights and rates, :class:`mjsusp.laws.controller.FeedbackLaw`) is kept once
     for the runs whose roads are equal (``roads``, ``rates``; ``road_of`` each run's), and each law's road terms
-    are made from it at every step (:func:`mjsusp.controller.road_offsets` states them), not stored a step each.
+    are made from it at every step (:func:`mjsusp.laws.controller.road_offsets` states them), not stored a step each.
     """
 
     def __init__(self, laws: Sequence, slack: Sequence[list]) -> None:
@@ -149,7 +149,7 @@ def command(
             for c in range(ncolumns):
                 earlier += K_previous[n, i, c] * before[n, columns[c]]
             a, b, rest = coefficients[n, i, 0], coefficients[n, i, 1], coefficients[n, i, 2]
-            offset = 0.0  # the road's part (mjsusp.controller.road_offsets, operation for operation)
+            offset = 0.0  # the road's part (mjsusp.laws.controller.road_offsets, operation for operation)
             if kind[i] == OFFSET_SUSPENSION:
                 offset += (roads[r, step, 0] + rest) * a
                 offset += (roads[r, step, 1] + rest) * b

@@ -24,9 +24,9 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
-from mjsusp import driving
-from mjsusp.driving import DriveCommand
-from mjsusp.mjcf import hub_rest_height
+from mjsusp.model import driving
+from mjsusp.model.driving import DriveCommand
+from mjsusp.model.mjcf import hub_rest_height
 from mjsusp.sim import constant_kernel
 from mjsusp.sim.checks import check_chunk, check_driving_chunk, mujoco_warnings_collected
 from mjsusp.sim.constant_kernel import Laws
@@ -147,10 +147,10 @@ def run_steps(
 
 
 def _progress(nstep: int, progress: bool | None):
-    """The bar of a run's (or a batch's) steps, labelled with the section running it (mjsusp.progress)."""
+    """The bar of a run's (or a batch's) steps, labelled with the section running it (mjsusp.core.progress)."""
     if progress is False or (progress is None and nstep < PROGRESS_STEPS):
         return None
-    from mjsusp.progress import bar
+    from mjsusp.core.progress import bar
 
     return bar(nstep, "simulate", unit="step", unit_scale=True)
 

@@ -5,7 +5,7 @@ built from the trucks' prepared runs. :func:`step_fleet` steps its trucks, each 
 (:func:`mjsusp.sim.lockstep.driving_steps`: ``mj_step1``, the forces, ``mj_step2``, the implicit slip), one
 :class:`DrivingShare` of them a thread, so that a truck's record is the same in a batch of any size as alone. A
 fleet with a semi-active truck records rows ``row_width`` wide: the dampers' coefficients of each step after
-:data:`mjsusp.driving.COLUMNS` (:mod:`mjsusp.sim.kernel`).
+:data:`mjsusp.model.driving.COLUMNS` (:mod:`mjsusp.sim.kernel`).
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
-from mjsusp import driving
-from mjsusp.controller import CLIMB_TIME_CONSTANT
-from mjsusp.mjcf import TruckModel, hub_rest_height
+from mjsusp.laws.controller import CLIMB_TIME_CONSTANT
+from mjsusp.model import driving
+from mjsusp.model.mjcf import TruckModel, hub_rest_height
 from mjsusp.sim import kernel as k
 from mjsusp.sim.lockstep import Share, driving_steps, run_in_lockstep, shares_of
 from mjsusp.sim.native import DataFields, step_functions
@@ -179,7 +179,7 @@ class Fleet:
 
     def start(self, i: int, data: mujoco.MjData) -> None:
         """Truck ``i`` at static equilibrium over its road's start at its set speed, wheels rolling, in gear
-        (:meth:`mjsusp.driving.DrivingTruck.start`); ``data`` is left forwarded at that state."""
+        (:meth:`mjsusp.sim.scalar_truck.DrivingTruck.start`); ``data`` is left forwarded at that state."""
         tm, speed = self.truck_models[i], self.commands[i].set_speed
         p, st = self.params[i], self.state[i]
         x_front, x_rear = tm.wheel_x(0.0)

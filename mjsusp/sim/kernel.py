@@ -1,6 +1,6 @@
 """The complex model's forces, compiled (numba) over a batch of trucks: one call a physics step for all of them.
 
-:class:`mjsusp.driving.DrivingTruck` states the model (tires in the road's frame, slip with its implicit step,
+:class:`mjsusp.sim.scalar_truck.DrivingTruck` states the model (tires in the road's frame, slip with its implicit step,
 rolling resistance, bushings, drag, driveline and cruise control, the state-feedback law with its limits); this
 module computes the same forces for N ≥ 1 trucks at once, each truck a row of every array, so that a batch pays
 the interpreter's cost once a step rather than once a truck-step, and a single truck pays it once too. Every
@@ -10,7 +10,7 @@ Layout: ``params`` (N, ``NP``) holds each truck's constants at the ``P_*`` colum
 ``P_AXLE + AXLE_STRIDE·axle + A_*``); ``state`` (N, ``NS``) the driveline's and the filters' state at the ``S_*``
 columns; ``addresses`` (``NA``,) the model's indices at the ``I_*`` entries (one layout for every truck of a
 batch: the models are compiled from one template). ``rows`` (N, len(driving.COLUMNS)) receives each truck's
-record of the step, in :data:`mjsusp.driving.COLUMNS` order.
+record of the step, in :data:`mjsusp.model.driving.COLUMNS` order.
 
 The implicit slip needs the truck's response to a force at each contact patch, M⁻¹·gᵀ: the patch rows g are
 written analytically from the chassis → axle (slide) → wheel (hinge) chain (tested against ``mj_jacBodyCom``),
@@ -19,10 +19,10 @@ the 7 × 7 matrix).
 
 Integral action (levelling)
 ---------------------------
-A truck whose law has integral action (``P_INTEGRAL`` = 1; :func:`mjsusp.lqr.lqi_gain`) carries ξ, the integrated
+A truck whose law has integral action (``P_INTEGRAL`` = 1; :func:`mjsusp.design.lqr.lqi_gain`) carries ξ, the integrated
 front and rear suspension deflections, in its state (``S_XI_F``, ``S_XI_R``). Step k's command is the law's
 u_k = K·s_k + K_prev·s_{k−1} + road terms − G_i·ξ_k + G_v·w_k, then the power limit; and then, as the
-linearisation's loop has it (:meth:`mjsusp.linearise.Linearisation.closed_loop`), ξ_{k+1} = ξ_k + dt·x_k with x_k
+linearisation's loop has it (:meth:`mjsusp.sim.linearise.Linearisation.closed_loop`), ξ_{k+1} = ξ_k + dt·x_k with x_k
 the deflections at the step's start.
 
 *Anti-windup* (conditional integration): while an actuator saturates, at the power limit (its command clipped) or
@@ -39,7 +39,7 @@ the actuators before an integrator can take it out, and a spring-cancelling desi
 −101 mm, rear −46 mm over the ramp, the rear at −70 kN throughout). So a levelled law takes its vertical velocities
 from the road's mean climb w, the road's rate under the hubs (the mean of v_hub·slope front and rear, from the road
 heights the law reads already) low-passed with the time constant ``P_CLIMB_FILTER`` = dt/τ
-(:data:`mjsusp.controller.CLIMB_TIME_CONSTANT`): u gains +G_v·w. A bump's rise and fall mostly cancel in w; a grade
+(:data:`mjsusp.laws.controller.CLIMB_TIME_CONSTANT`): u gains +G_v·w. A bump's rise and fall mostly cancel in w; a grade
 stays in it. w is an exogenous input: it moves no
 closed-loop pole, and on a level road it is 0.
 
@@ -51,10 +51,10 @@ bit for bit.
 
 Semi-active dampers
 -------------------
-A truck whose law is semi-active (``P_SEMI_ACTIVE`` = 1; :mod:`mjsusp.semiactive`) sets its dampers' ctrl after the
-law's product: −c·v̂ with c from :func:`mjsusp.semiactive.damping` (compiled here) on the centred velocities of its
+A truck whose law is semi-active (``P_SEMI_ACTIVE`` = 1; :mod:`mjsusp.laws.semiactive`) sets its dampers' ctrl after the
+law's product: −c·v̂ with c from :func:`mjsusp.laws.semiactive.damping` (compiled here) on the centred velocities of its
 sensors at this step and the last (ż_cg, θ̇ and each suspension's velocity), each axle's rule at ``A_SKY`` …
-``A_LEVER``. Rows wider than :data:`mjsusp.driving.COLUMNS` (a fleet with a semi-active truck) take
+``A_LEVER``. Rows wider than :data:`mjsusp.model.driving.COLUMNS` (a fleet with a semi-active truck) take
 each truck's coefficients of the step at ``R_DAMPING_F``, ``R_DAMPING_R``: c, or the law's fixed coefficient
 ``A_DAMPING`` (the passive damper's) for the others.
 """
@@ -66,8 +66,9 @@ import math
 import numpy as np
 from numba import njit
 
-from mjsusp import driving, force_laws, semiactive
-from mjsusp.controller import power_limited_force
+from mjsusp.laws import semiactive
+from mjsusp.laws.controller import power_limited_force
+from mjsusp.model import driving, force_laws
 
 # ------------------------------------------------------------------------------------------------ layouts
 
@@ -193,7 +194,7 @@ _road_point, _rolling_force = force_laws.road_point, force_laws.rolling_force
 
 @njit(cache=True)
 def _road(p: np.ndarray, road: np.ndarray, x: float) -> tuple[float, float]:
-    """:func:`mjsusp.force_laws.road_point` on a truck's road (its parameters ``p``)."""
+    """:func:`mjsusp.model.force_laws.road_point` on a truck's road (its parameters ``p``)."""
     return _road_point(road, p[P_ROAD_X0], p[P_ROAD_INVERSE_DX], int(p[P_ROAD_LAST]), x)
 
 
@@ -506,7 +507,7 @@ def finish(
     rows: np.ndarray,
 ) -> None:
     """Finish the step (after ``mj_step2``): the slip taken implicitly, then the row's accelerations and the
-    actuator forces MuJoCo applied (:meth:`mjsusp.driving.DrivingTruck.fill_after_step`).
+    actuator forces MuJoCo applied (:meth:`mjsusp.sim.scalar_truck.DrivingTruck.fill_after_step`).
 
     MuJoCo stepped with each wheel's slip force F0 of the step's start; the force at the step's end, linearised,
     is F0 + k·Δv_slip. The extra force δF solves (I + K·W·dt)·δF = K·(v_slip,reached − v_slip,start), held

@@ -13,7 +13,7 @@ road in ``limited`` mode; damper part F_td = F − F_s) and d/dt(½·F_s²/kt) =
     ΔE_mechanical + ΔE_tire_springs = W_road + W_actuators − W_suspension_dampers − W_tire_dampers
 
 The whole truck (``nonlinear``: :func:`driving_step_work`, :func:`add_cumulative_work`,
-:class:`DrivingEnergyRecorder`; the forces are :mod:`mjsusp.driving`'s). The road is fixed and does no work; the
+:class:`DrivingEnergyRecorder`; the forces are :mod:`mjsusp.model.driving`'s). The road is fixed and does no work; the
 engine pays for everything:
 
     ΔE_kinetic + ΔE_potential + ΔE_tire_springs + ΔE_bushings
@@ -24,7 +24,8 @@ E_mechanical, E_kinetic and E_potential are MuJoCo's (gravity and the suspension
 writes every term's discrete form with its summary key.
 
 Both ledgers also count the actuators' supply (the vehicle's ``[actuator]``: η_m and η_g of
-:class:`mjsusp.vehicle.ActuatorParameters`), outside the balance. With W_k = F_a,k·v_mid·dt an actuator's work over
+:class:`mjsusp.model.vehicle.ActuatorParameters`), outside the balance. With W_k = F_a,k·v_mid·dt an actuator's work
+over
 step k, its positive work is Σ max(W_k, 0) (``actuator_positive_f``/``_r``); over both actuators the supply gets
 back ``actuator_regenerated`` = η_g·Σ max(−W_k, 0), and its net energy is ``actuator_drawn`` =
 Σ max(W_k, 0)/η_m − actuator_regenerated. ``damper_recoverable`` = η_g·(damper_f + damper_r) is what regenerative
@@ -33,16 +34,14 @@ dampers in place of the suspension dampers would give back.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from mjsusp import driving
+from mjsusp.model import driving
+from mjsusp.model.vehicle import ActuatorParameters
+from mjsusp.sim.chunk import Chunk
 from mjsusp.sim.prepare import PreparedRun
-from mjsusp.vehicle import ActuatorParameters
-
-if TYPE_CHECKING:  # the chunks come from mjsusp.sim.recorders, which names the ledger's terms from here
-    from mjsusp.sim.recorders import Chunk
 
 #: The work terms of a driving run's ledger (J, positive as named): work done by the engine, the actuators
 #: (net, and positive only) and the bushings (which store, not dissipate); then the losses.
@@ -162,7 +161,7 @@ def constant_speed_ledger(energy: EnergyRecorder, mechanical: tuple[float, float
 
 
 def driving_step_work(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
-    """Every ledger term's work over each step of ``chunk`` (J, one entry a step; :mod:`mjsusp.driving`).
+    """Every ledger term's work over each step of ``chunk`` (J, one entry a step; :mod:`mjsusp.model.driving`).
 
     Each force is held over its step and works on the velocity at the step's middle, (v_k + v_k+1)/2. The
     supply's terms (``SUPPLY``) take the actuators' work of each step with the run's vehicle's ``[actuator]``.
@@ -223,7 +222,7 @@ def add_cumulative_work(run: PreparedRun, chunk: Chunk, totals: dict[str, float]
 
 
 class DrivingEnergyRecorder:
-    """The whole truck's energy ledger (see :mod:`mjsusp.driving`), integrated at every physics step, J.
+    """The whole truck's energy ledger (see :mod:`mjsusp.model.driving`), integrated at every physics step, J.
 
     Work terms (positive as named, ``DRIVING_WORK``): ``engine``, ``actuator_f``/``_r`` (net work the actuators
     do), ``actuator_positive_f``/``_r`` (the part of it they deliver), ``bushing_f``/``_r`` (the bushings store,

@@ -19,9 +19,9 @@ import mujoco
 import numpy as np
 
 from mjsusp import __version__
-from mjsusp.controller import law_summary
-from mjsusp.files import output_file, replace_file, write_temporary
-from mjsusp.road import Road
+from mjsusp.core.files import output_file, replace_file, write_temporary
+from mjsusp.laws.controller import law_summary
+from mjsusp.model.road import Road
 from mjsusp.sim.ledger import EnergyRecorder, constant_speed_ledger
 from mjsusp.sim.prepare import PreparedRun
 from mjsusp.sim.recorders import TRACE_COLUMNS, StatisticsRecorder

@@ -1,13 +1,13 @@
 """A run made ready to step: :func:`prepare` checks its spec and builds its road, compiled truck and control law.
 
 Constant-speed runs precompute the road under the wheels at every step; a ``nonlinear`` run (the complex model)
-has its own model, with the hubs below the CG and the tire forces applied by :mod:`mjsusp.driving`. Compiled
+has its own model, with the hubs below the CG and the tire forces applied by :mod:`mjsusp.model.driving`. Compiled
 models are shared by the runs that differ only in their controller (:func:`clear_caches` forgets them and the
 generated roads).
 
 A scheduled design's gains are taken at the cargo the truck senses at rest before it drives off
 (:func:`sensed_cargo`: its static suspension deflections, measured on its MuJoCo model, into
-:func:`mjsusp.lqr.estimate_cargo`), not at the spec's cargo.
+:func:`mjsusp.design.lqr.estimate_cargo`), not at the spec's cargo.
 """
 
 from __future__ import annotations
@@ -18,16 +18,16 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from mjsusp.controller import FeedbackLaw, check_timestep, feedback_law
-from mjsusp.designs import ControllerDesign, load_design
-from mjsusp.driving import AxleAddresses, axle_addresses
-from mjsusp.errors import InputError
-from mjsusp.lqr import estimate_cargo
-from mjsusp.mjcf import TruckModel, sprung_share
-from mjsusp.road import Road, flat_road
+from mjsusp.core.errors import InputError
+from mjsusp.design.lqr import estimate_cargo
+from mjsusp.laws.controller import FeedbackLaw, check_timestep, feedback_law
+from mjsusp.laws.designs import ControllerDesign, load_design
+from mjsusp.model.driving import AxleAddresses, axle_addresses
+from mjsusp.model.mjcf import TruckModel, sprung_share
+from mjsusp.model.road import Road, flat_road
+from mjsusp.model.vehicle import GRAVITY
 from mjsusp.sim.native import timers_off
 from mjsusp.sim.spec import RunSpec, generated_road
-from mjsusp.vehicle import GRAVITY
 
 #: Load sensing: the truck stands at rest this long (s) while its static deflections are read and averaged.
 REST_TIME = 0.5
@@ -84,7 +84,7 @@ class PreparedRun:
 def prepare(spec: RunSpec, visuals: bool = False) -> PreparedRun:
     """Check ``spec``, build the road, the truck model and the control law.
 
-    ``visuals``: the model keeps the truck's visual geoms, for rendering (:mod:`mjsusp.render`); without them
+    ``visuals``: the model keeps the truck's visual geoms, for rendering (:mod:`mjsusp.app.render`); without them
     (the default) it steps faster and gives the same trace bit for bit.
     """
     spec.check()
@@ -186,7 +186,7 @@ def static_deflections(truck_model: TruckModel) -> np.ndarray:
 
 
 def sensed_cargo(truck_model: TruckModel) -> float:
-    """The cargo (kg) the truck of ``truck_model`` knows it carries: :func:`mjsusp.lqr.estimate_cargo` of its
+    """The cargo (kg) the truck of ``truck_model`` knows it carries: :func:`mjsusp.design.lqr.estimate_cargo` of its
     :func:`static_deflections` at rest (load sensing)."""
     return estimate_cargo(static_deflections(truck_model), truck_model.truck.vehicle)
 

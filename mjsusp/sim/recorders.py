@@ -6,7 +6,8 @@ its recorders (:class:`ChunkRecorder`), which do the rest vectorised: the trace 
 gears and engine (:class:`DrivingSummaryRecorder`); the energy ledgers are in :mod:`mjsusp.sim.ledger`.
 docs/design.md (section 6) lists every trace column with its unit and sign.
 
-A semi-active run (:mod:`mjsusp.semiactive`) has its dampers' coefficient at every snapshot (``Chunk.damping``): its
+A semi-active run (:mod:`mjsusp.laws.semiactive`) has its dampers' coefficient at every snapshot (``Chunk.damping``):
+its
 ``damper_power_*`` is c_k·susp_vel² with that c_k, and its trace carries c_k after the other columns
 (``damping_f``, ``damping_r``: :func:`trace_column_names`).
 """
@@ -15,17 +16,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 
-from mjsusp import driving
-from mjsusp.mjcf import hub_rest_height
-from mjsusp.semiactive import DAMPING_COLUMNS
+from mjsusp.laws.semiactive import DAMPING_COLUMNS
+from mjsusp.model import driving
+from mjsusp.model.mjcf import hub_rest_height
+from mjsusp.model.vehicle import LoadedTruck
+from mjsusp.sim.chunk import Chunk, ChunkRecorder  # noqa: F401 (importable from here)
 from mjsusp.sim.ledger import DRIVING_LOSSES, DRIVING_WORK, SUPPLY
 from mjsusp.sim.prepare import PreparedRun
-from mjsusp.vehicle import LoadedTruck
 
 TRACE_COLUMNS = (
     "t",
@@ -73,36 +74,6 @@ STATISTICS = (
     "act_power_f",
     "act_power_r",
 )
-
-
-@dataclass
-class Chunk:
-    """Snapshots ``start`` … ``start + n`` of one run (n + 1 rows; the first is the previous chunk's last).
-
-    ``sensordata`` (n + 1, ...) is the state at each step's start with its accelerations and actuator forces: at
-    constant speed each row is the step's ``sensordata`` and then its ``qacc`` (``nsensordata + nv`` columns), in
-    the complex model a row of :data:`mjsusp.driving.COLUMNS`; steps ``start`` … ``start + n − 1`` lie between
-    them. ``columns`` are the trace's quantities at every snapshot (:func:`snapshot_columns`). ``damping`` (n + 1,
-    2) is a semi-active run's damper coefficients (front, rear; N·s/m) over each snapshot's step, None for the
-    others.
-    """
-
-    start: int
-    sensordata: np.ndarray
-    columns: dict[str, np.ndarray] = field(default_factory=dict)
-    damping: np.ndarray | None = None
-
-    @property
-    def size(self) -> int:
-        """Number of snapshots (steps + 1)."""
-        return self.sensordata.shape[0]
-
-
-class ChunkRecorder(Protocol):
-    """Receives every chunk of a run's physics steps."""
-
-    def record(self, run: PreparedRun, chunk: Chunk) -> None:
-        """Take one chunk (its ``columns`` are filled in)."""
 
 
 def trace_columns(
@@ -263,10 +234,10 @@ class StatisticsRecorder:
 
     def _weigh(self, values: np.ndarray, dt: float) -> None:
         """Run ``values`` (every physics step, in order) through the Wk filter, its state carried from chunk to
-        chunk, so that the weighted signal is the one :func:`mjsusp.metrics.wk_filter` gives the whole run."""
+        chunk, so that the weighted signal is the one :func:`mjsusp.analysis.metrics.wk_filter` gives the whole run."""
         from scipy import signal
 
-        from mjsusp.metrics import wk_sos
+        from mjsusp.model.iso2631 import wk_sos
 
         if self._wk is None:
             sos = wk_sos(1.0 / dt)

@@ -10,18 +10,18 @@ import functools
 import math
 from dataclasses import dataclass, field
 
-from mjsusp import defaults
-from mjsusp.designs import ControllerDesign, load_design
-from mjsusp.errors import InputError, is_finite_number, shown
-from mjsusp.road import MAX_ROAD_LENGTH, Road, check_road_spec, make_road
-from mjsusp.vehicle import Vehicle, check_vehicle
+from mjsusp.core import defaults
+from mjsusp.core.errors import InputError, is_finite_number, shown
+from mjsusp.laws.designs import ControllerDesign, load_design
+from mjsusp.model.road import MAX_ROAD_LENGTH, Road, check_road_spec, make_road
+from mjsusp.model.vehicle import Vehicle, check_vehicle
 
 MODES = defaults.MODES
 DRIVING_ROAD_SLACK = 1.25  # a driving run's generated road: this times speed × duration (its speed may rise)
 ROAD_MARGIN = 1.0  # m of road beyond the front wheel's last position
-# Bounds on a run's size (each one's reason beside its value in mjsusp.defaults, where --help reads them): at
+# Bounds on a run's size (each one's reason beside its value in mjsusp.core.defaults, where --help reads them): at
 # the bounds a run holds about 1 GB, 0.75 GB of per-step arrays (a constant-speed run's road inputs and control
-# offsets, ~150 B a step) and 0.5 GB of trace; a generated road is at most MAX_ROAD_LENGTH (mjsusp.road).
+# offsets, ~150 B a step) and 0.5 GB of trace; a generated road is at most MAX_ROAD_LENGTH (mjsusp.model.road).
 MIN_DT, MAX_DT = defaults.MIN_DT, defaults.MAX_DT  # s: the smallest and the largest timestep accepted
 MAX_STEPS = defaults.MAX_STEPS  # physics steps a run may take
 MAX_TRACE_ROWS = defaults.MAX_TRACE_ROWS  # rows of a run's trace
@@ -45,7 +45,7 @@ class RunSpec:
     duration : float
         s.
     mode : str
-        ``linear``, ``limited`` or ``nonlinear`` (:data:`mjsusp.defaults.MODES`).
+        ``linear``, ``limited`` or ``nonlinear`` (:data:`mjsusp.core.defaults.MODES`).
     vehicle : Vehicle
         The truck.
     seed : int or None

@@ -6,7 +6,7 @@
 * :mod:`mjsusp.study.figures`: matplotlib set-up and the passive/active line styles.
 * :mod:`mjsusp.study.tables`: report.md's Markdown tables.
 
-:mod:`mjsusp.experiments` gathers their names; docs/design.md, section 2.
+:mod:`mjsusp.study.experiments` gathers their names; docs/design.md, section 2.
 """
 
 SPEED = 20.0  # m/s, the thesis's

@@ -16,7 +16,7 @@ The questions, each answered at every cargo and road of the comfort–energy des
   improvement and energy, the least energy a feasible active design of at least its comfort draws (less or more
   than skyhook's), and whether one dominates it.
 * **Whether a design costs less than passive once regeneration is counted**, for the designs chosen above, in new
-  runs through the sweep (:func:`mjsusp.sweep.run_sweep`: cached, resumable, batched; under ``DIR/achievable``):
+  runs through the sweep (:func:`mjsusp.study.sweep.run_sweep`: cached, resumable, batched; under ``DIR/achievable``):
 
   - *Constant speed* (``limited`` mode, the same road, speed, duration, seed and cargo). Passive draws nothing
     from a supply, but its dampers dissipate energy that regenerative dampers could give back (the ledger's
@@ -24,7 +24,7 @@ The questions, each answered at every cargo and road of the comfort–energy des
     efficiency in place of their dampers: the active truck's net energy is drawn − recoverable (its actuators'
     regeneration is in drawn already), the passive truck's −recoverable. An active design *costs less than
     passive* when ``vs_passive`` = drawn − recoverable + passive's recoverable is below 0. A design with integral
-    action (a levelled one) cannot run at constant speed (:meth:`mjsusp.designs.ControllerDesign.check_mode`); it
+    action (a levelled one) cannot run at constant speed (:meth:`mjsusp.laws.designs.ControllerDesign.check_mode`); it
     runs there as its weights on the thesis's plant, designed at the run's cargo, without integral action
     (:func:`constant_speed_design`; for a searched levelled design that is the plain family's design at the same
     grid point, its power limits as the levelled files round them).
@@ -51,12 +51,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from mjsusp.designs import ControllerDesign, load_design
-from mjsusp.linear import DEFAULT_PLANT
-from mjsusp.progress import section as progress_section
-from mjsusp.rollout import RunSpec
+from mjsusp.core.progress import section as progress_section
+from mjsusp.design.linear import DEFAULT_PLANT
+from mjsusp.laws.designs import ControllerDesign, load_design
+from mjsusp.model.vehicle import Vehicle
+from mjsusp.sim.rollout import RunSpec
 from mjsusp.study import pareto
-from mjsusp.vehicle import Vehicle
 
 TARGETS = (0.2, 0.4, 0.6)  # comfort better than passive's by these fractions
 SEMI_ACTIVE = ("skyhook",)  # approaches that are not active suspension
@@ -242,7 +242,7 @@ def _spec(design: ControllerDesign, row: dict[str, Any], mode: str, dt: float) -
 
 def _summaries(specs: Sequence[RunSpec], folder: Path, scheduler, progress) -> list[dict[str, Any] | None]:
     """The runs' summaries through the sweep in ``folder`` (None for a run that diverged)."""
-    from mjsusp import sweep
+    from mjsusp.study import sweep
 
     diverged = pareto.simulate(specs, folder, scheduler, progress)
     store = sweep.Store(folder)
@@ -359,7 +359,7 @@ def study(
     The rows are the ones ``mjsusp experiment pareto`` left in ``out`` when ``reuse`` and there are some; else
     the search runs at ``settings`` into ``out/achievable/search``.
     """
-    from mjsusp.sweep import write_results
+    from mjsusp.study.sweep import write_results
 
     here = out / FOLDER
     here.mkdir(parents=True, exist_ok=True)

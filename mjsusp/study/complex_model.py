@@ -19,13 +19,13 @@ from typing import Any
 
 import numpy as np
 
-from mjsusp.progress import section
-from mjsusp.road import custom_events
-from mjsusp.rollout import RunResult, RunSpec, simulate, simulate_many
+from mjsusp.core.progress import section
+from mjsusp.model.road import custom_events
+from mjsusp.model.vehicle import Vehicle
+from mjsusp.sim.rollout import RunResult, RunSpec, simulate, simulate_many
 from mjsusp.study import EVENT_SETTLE, SPEED
 from mjsusp.study.figures import ACTIVE_STYLE, PASSIVE_STYLE, pyplot, save_figure
-from mjsusp.sweep import write_results
-from mjsusp.vehicle import Vehicle
+from mjsusp.study.sweep import write_results
 
 # ---------------------------------------------------------------------------------------- speed-drop study
 

@@ -14,7 +14,8 @@
 
 Table 6.5 and chapter 7 run at constant speed (``limited``): their event windows are times, and in the complex
 model the thesis's ride-quality gains cannot hold the truck up in pitch once its CG stands 0.6 m above the
-hubs (:func:`mjsusp.driving.pitch_stability`), so that there the bushings and force limits, not the controller,
+hubs (:func:`mjsusp.design.pitch_stability.pitch_stability`), so that there the bushings and force limits, not the
+controller,
 set the outcome.
 
 Each returns its tables (lists of dict rows) and writes CSV and PNG files into its folder.
@@ -30,16 +31,16 @@ from typing import Any
 
 import numpy as np
 
-from mjsusp import metrics
-from mjsusp.designs import ControllerDesign, load_design
-from mjsusp.progress import section
-from mjsusp.road import custom_events
-from mjsusp.rollout import RunResult, RunSpec, simulate_many
+from mjsusp.analysis import metrics
+from mjsusp.core.progress import section
+from mjsusp.design.thesis_tables import CARGOS
+from mjsusp.laws.designs import ControllerDesign, load_design
+from mjsusp.model.road import custom_events
+from mjsusp.model.vehicle import Vehicle
+from mjsusp.sim.rollout import RunResult, RunSpec, simulate_many
 from mjsusp.study import EVENT_SETTLE, SPEED
 from mjsusp.study.figures import ACTIVE_STYLE, PASSIVE_STYLE, pyplot, save_figure
-from mjsusp.sweep import run_sweep, write_results
-from mjsusp.thesis_tables import CARGOS
-from mjsusp.vehicle import Vehicle
+from mjsusp.study.sweep import run_sweep, write_results
 
 #: Rear energy indices as printed (Table 5.4 quarter car, Table 6.3 half car; ride quality): [model][gain set]
 PRINTED_EI_R = {

@@ -6,10 +6,11 @@ pitch. The levelled designs (``controllers/*_levelled.toml``: the same weights o
 action, gains scheduled on the sensed cargo) can, so the questions can be put to the truck as it drives:
 
 * :func:`levelled_study` runs passive, ``ride_quality_quarter_levelled`` and ``ride_quality_half_levelled`` at each
-  cargo on the custom road under cruise control at 20 m/s (one batch, :func:`mjsusp.rollout.simulate_many`), each
+  cargo on the custom road under cruise control at 20 m/s (one batch, :func:`mjsusp.sim.rollout.simulate_many`), each
   long enough to cover the stretch of road the constant-speed run of ``duration`` s covers (the truck slows on the
   ramp), and returns:
-* the ride indices ZI = ∫z̈cg² dt and TI = ∫θ̈² dt over that stretch (Table 6.5; :func:`mjsusp.metrics.ride_indices`);
+* the ride indices ZI = ∫z̈cg² dt and TI = ∫θ̈² dt over that stretch (Table 6.5;
+  :func:`mjsusp.analysis.metrics.ride_indices`);
 * chapter 7's damper energy per event and axle at ``energy_cargo`` (Tables 7.2/7.3): each axle's window runs from
   its wheel reaching the event to the wheel ``EVENT_SETTLE_DISTANCE`` m past its end (the constant-speed study's
   windows, in distance); energy saved against passive, the actuators' positive work and the net cost, all from
@@ -29,16 +30,16 @@ from typing import Any
 
 import numpy as np
 
-from mjsusp import metrics
-from mjsusp.progress import section
-from mjsusp.road import custom_events
-from mjsusp.rollout import RunResult, RunSpec, simulate_many
+from mjsusp.analysis import metrics
+from mjsusp.core.progress import section
+from mjsusp.design.thesis_tables import CARGOS
+from mjsusp.model.road import custom_events
+from mjsusp.sim.rollout import RunResult, RunSpec, simulate_many
 from mjsusp.study import SPEED
 from mjsusp.study.complex_model import EVENT_SETTLE_DISTANCE, _wheel_positions
 from mjsusp.study.constant_speed import PRINTED_RIDE_INDICES, ride_index_crossover
+from mjsusp.study.sweep import write_results
 from mjsusp.study.tables import markdown_table
-from mjsusp.sweep import write_results
-from mjsusp.thesis_tables import CARGOS
 
 #: approach → (levelled design, the thesis's design it levels)
 DESIGNS = {

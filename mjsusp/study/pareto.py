@@ -9,9 +9,10 @@ What is measured
 * **Energy** is ``energy.actuator_drawn``: what both actuators drew from their supply, J, with the vehicle's
   ``[actuator]`` efficiencies (less what it got back).
 * **Constraints.** A design is *feasible* when its LQR problem has a stabilising solution at the run's cargo, its
-  closed loop holds the truck up in pitch in the complex model (:func:`mjsusp.driving.pitch_stability`: a design
+  closed loop holds the truck up in pitch in the complex model (:func:`mjsusp.design.pitch_stability.pitch_stability`:
+  a design
   that does not leans on the bushings), its run does not diverge, its dynamic tire load coefficient (DTLC,
-  :func:`mjsusp.metrics.dynamic_tire_load_coefficient`, from the trace) is no worse than the passive truck's at
+  :func:`mjsusp.analysis.metrics.dynamic_tire_load_coefficient`, from the trace) is no worse than the passive truck's at
   either axle, on the same road at the same cargo, and its suspension working space (the largest \\|deflection\\|
   over every physics step, the summary's ``peak.susp_defl_*``) stays inside the bushings' travel
   (``vehicle.bushings.travel_front``/``_rear``) at both axles. The CSV's ``dtlc`` and ``sws`` are the worse axle's.
@@ -37,12 +38,12 @@ approach with a shipped levelled design (``controllers/*_levelled.toml`` with ``
 ``<approach>_levelled``: that file's plant, integral action and gain schedule with the searched weights. The
 shipped designs (source ``thesis``) and passive are evaluated beside them.
 
-The semi-active family ``skyhook`` (:mod:`mjsusp.semiactive`; ``controllers/skyhook.toml``'s damper range) searches
+The semi-active family ``skyhook`` (:mod:`mjsusp.laws.semiactive`; ``controllers/skyhook.toml``'s damper range) searches
 s = log10(c_sky/b), the skyhook damping in decades of the passive damper's b, both axles alike: ``min(designs,
 SKYHOOK_DESIGNS)`` points (3 quick, 6 full) of a seeded Sobol sample of ``SKYHOOK_BOX`` taken outward from the
 shipped design's s (:func:`outward`), which is evaluated beside them (source ``shipped``); s is in ``log10_sky``.
 
-Every run is a complex-model run (``mode = "nonlinear"``) through the sweep (:func:`mjsusp.sweep.run_sweep`: one
+Every run is a complex-model run (``mode = "nonlinear"``) through the sweep (:func:`mjsusp.study.sweep.run_sweep`: one
 stored run a configuration under ``DIR/sweep``, resumable, batched, dask with ``scheduler``). Runs that diverge
 are named in ``DIR/sweep/diverged.json`` and not run again.
 
@@ -68,13 +69,13 @@ from typing import Any
 
 import numpy as np
 
-from mjsusp.designs import DEFAULT_FORCE_LIMIT, DEFAULT_POWER_LIMITS, ControllerDesign, design_from_dict
-from mjsusp.errors import InputError, SimulationDiverged
-from mjsusp.files import write_atomically
-from mjsusp.resources import controllers_dir
+from mjsusp.core.errors import InputError, SimulationDiverged
+from mjsusp.core.files import write_atomically
+from mjsusp.core.resources import controllers_dir
+from mjsusp.design.weights import WEIGHT_SETS
+from mjsusp.laws.designs import DEFAULT_FORCE_LIMIT, DEFAULT_POWER_LIMITS, ControllerDesign, design_from_dict
+from mjsusp.model.vehicle import FRONT_AXLE, REAR_AXLE, Vehicle
 from mjsusp.sim.spec import RunSpec
-from mjsusp.vehicle import FRONT_AXLE, REAR_AXLE, Vehicle
-from mjsusp.weights import WEIGHT_SETS
 
 SPEED = 20.0  # m/s
 MODE = "nonlinear"
@@ -300,7 +301,7 @@ def candidates(settings: Settings) -> list[Candidate]:
 
 def screen(candidate: Candidate, vehicle: Vehicle) -> str:
     """Why the design cannot run at its cargo ("" if it can): no stabilising LQR solution, or unstable in pitch."""
-    from mjsusp.driving import pitch_stability
+    from mjsusp.design.pitch_stability import pitch_stability
 
     design = candidate.design()
     if not design.feedback:  # passive and skyhook: no LQR, no gains to hold the pitch
@@ -333,7 +334,7 @@ def simulate(specs: Sequence[RunSpec], folder: Path, scheduler: str | None, prog
     """Run ``specs`` through the sweep in ``folder``; return the keys of the runs that diverged, with the reason.
 
     A batch that diverges is run again one run at a time, so that the others are kept."""
-    from mjsusp import sweep
+    from mjsusp.study import sweep
 
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / "diverged.json"
@@ -366,7 +367,7 @@ def evaluate(
     extra: Sequence[Candidate] = (),
 ) -> list[dict[str, Any]]:
     """Run the search into ``out`` and return the rows of ``pareto.csv`` (feasibility and the front marked)."""
-    from mjsusp import sweep
+    from mjsusp.study import sweep
 
     vehicle = Vehicle()
     chosen = list(candidates(settings)) + list(extra)
@@ -470,7 +471,7 @@ def _groups(rows: Sequence[dict[str, Any]]) -> dict[tuple, list[dict[str, Any]]]
 
 
 def design_toml(candidate: Candidate, comment: str = "") -> str:
-    """A design file for ``candidate`` that :func:`mjsusp.designs.load_design` reads back as the same design."""
+    """A design file for ``candidate`` that :func:`mjsusp.laws.designs.load_design` reads back as the same design."""
     if candidate.text is not None:
         return candidate.text
     lines = [f"# {line}" for line in comment.splitlines()]

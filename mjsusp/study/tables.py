@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from mjsusp.rollout import write_atomically
+from mjsusp.sim.rollout import write_atomically
 
 MAX_COLUMNS = 8  # widest table of the report
 MISSING = "–"  # a cell with no value

@@ -1,0 +1,91 @@
+"""Result files written whole or not at all: the checks of a target and the temporary-file-and-rename writes.
+
+Kept free of heavy imports, for the modules that write files without MuJoCo (the gain cache, roads, plots).
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import IO
+
+from mjsusp.core.errors import InputError
+
+
+def output_file(path: str | Path, name: str = "") -> Path:
+    """``path``, checked to be a file a result may replace: absent, or a regular file (through a symbolic link,
+    the file it names: the link stays). InputError for anything else, a folder, a device such as /dev/null, a
+    pipe or a dangling link, so that a rename never puts a file in its place; ``name`` (e.g. ``--out``) leads
+    the message."""
+    label = f"{name} {path}" if name else str(path)
+    if not str(path).strip():
+        raise InputError(f"{name or 'an output file'} needs a name, got {str(path)!r}")
+    path = Path(path)
+    try:
+        status = os.stat(path)
+    except FileNotFoundError:
+        if path.is_symlink():
+            raise InputError(f"{label} is a symbolic link to nothing ({os.readlink(path)})") from None
+        return path
+    except (OSError, ValueError) as error:  # ValueError: a NUL in the name
+        raise InputError(f"{label} is not writable ({getattr(error, 'strerror', None) or error})") from None
+    if stat.S_ISDIR(status.st_mode):
+        raise InputError(f"{label} is a folder, not a file")
+    if not stat.S_ISREG(status.st_mode):
+        raise InputError(f"{label} is not a regular file (a device, pipe or socket): it is never replaced")
+    return Path(os.path.realpath(path)) if path.is_symlink() else path
+
+
+def write_atomically(path: str | Path, data: str | bytes) -> None:
+    """Write ``data`` (text, as UTF-8, or bytes) to ``path`` through a temporary file in the same folder, synced,
+    and a rename: a reader sees the old file or the new one, never a part.
+
+    ``path`` must be absent or a regular file (:func:`output_file`); an OSError names ``path``.
+    """
+    path = output_file(path)
+    temporary = write_temporary(path, lambda stream: stream.write(data), binary=isinstance(data, bytes))
+    try:
+        replace_file(temporary, path)
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+def write_temporary(path: Path, fill: Callable[[IO], object], binary: bool = False) -> Path:
+    """A temporary file beside ``path`` that ``fill(stream)`` wrote (a text stream, UTF-8, or with ``binary`` a
+    bytes stream) and that is on the disk (synced); its mode is a new file's (mkstemp's 0600 would hide results
+    from other users). An OSError names ``path``."""
+    try:
+        handle, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as error:
+        raise _naming(error, path) from None
+    temporary = Path(name)
+    try:
+        with os.fdopen(handle, "wb") if binary else os.fdopen(handle, "w", encoding="utf-8") as stream:
+            fill(stream)
+            stream.flush()
+            os.fsync(stream.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)
+    except BaseException as error:
+        temporary.unlink(missing_ok=True)
+        if isinstance(error, OSError):
+            raise _naming(error, path) from None
+        raise
+    return temporary
+
+
+def replace_file(temporary: Path, path: Path) -> None:
+    """Rename ``temporary`` to ``path``; an OSError names ``path``."""
+    try:
+        os.replace(temporary, path)
+    except OSError as error:
+        raise _naming(error, path) from None
+
+
+def _naming(error: OSError, path: Path) -> OSError:
+    """``error`` naming ``path`` (a failed write names no file: the command line would print ``None``)."""
+    return OSError(error.errno, error.strerror or str(error), str(path))

@@ -1,0 +1,115 @@
+"""The semi-active suspension (``approach = "skyhook"``): a damper whose coefficient is set every physics step.
+
+The device
+----------
+A semi-active design keeps the force actuators at 0 and makes the suspension damper itself controllable: the
+``damper_*`` motor of the rollout's model (``mjcf.build_spec(damping="control")``), whose ctrl the passive law sets to
+−b·v̂, is set to −c_k·v̂_k instead, with a coefficient c_k the rule below chooses at every physics step k within the
+design's [b_min, b_max] (N·s/m, each axle its own, the design file's ``[skyhook]``). v̂_k is the suspension's
+velocity (positive in extension, docs/design.md section 5) at the step's instant t_k, centred as the law centres
+every velocity it reads: v̂_k = 1.5·v_k − 0.5·v_{k−1} (:mod:`mjsusp.laws.controller`, docs/design.md section 8). The
+force
+F_k = −c_k·v̂_k (positive pushing the body up) has the power F_k·v̂_k = −c_k·v̂_k² ≤ 0 on that velocity: the device
+can only dissipate, at every step, in every mode, whatever the rule asks. It draws nothing from the actuators'
+supply (``energy.actuator_drawn`` = 0: the valve's own power, a few watts, is neglected), and what it dissipates is
+the ledger's ``damper_f``/``damper_r``, which a regenerative damper could give back in part
+(``energy.damper_recoverable``).
+
+The ledger counts the damper's work over the step on the velocity at the step's middle computed after the step,
+(v_k + v_{k+1})/2, which equals v̂_k to O(dt²). Where the velocity crosses zero within a step the two can differ in
+sign, and the ledger's step work of the damper, passive or semi-active alike, comes out positive by a sliver
+(docs/design.md, section 10.14, gives the measured size).
+
+The rule: Karnopp's continuous skyhook
+-------------------------------------
+The skyhook damper hangs the body from the sky: the ideal force on the body is F* = −c_sky·ż_b, ż_b the body's
+absolute vertical velocity over the axle (ż_cg + a·θ̇ at the front, ż_cg − b·θ̇ at the rear, a and b of the truck as
+loaded, as the quarter-car designs read their mounts: docs/design.md section 10.7). The damper gives the nearest
+force it can: F* itself where F* opposes the suspension's motion (ż_b·v̂ > 0), its coefficient clipped into
+[b_min, b_max]; b_min where F* would push along the motion, which no damper can:
+
+    c = clip(c_sky·ż_b/v̂, b_min, b_max)   where ż_b·v̂ > 0,      c = b_min   otherwise.
+
+Every velocity the rule reads is centred like v̂ (ż_cg and θ̇ from the law's sensors at steps k and k−1): the rule
+is causal and the same in every mode. v̂ = 0 gives b_min (ż_b·v̂ = 0); a v̂ so small that c_sky·ż_b/v̂ overflows
+gives b_max. A groundhook share (ideal force +c_ground·ż_u, the hybrid) was measured and left out: docs/design.md,
+section 10.14, says why.
+
+:func:`damping` states the rule on floats; the loops compile it, the constant-speed modes' command
+(:mod:`mjsusp.sim.constant_kernel`) and the complex model's forces (:mod:`mjsusp.sim.kernel`), one truck as many.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: The keys of a design file's ``[skyhook]`` table: each a list [front, rear], N·s/m.
+SKYHOOK_KEYS = ("c_sky", "b_min", "b_max")
+#: The trace's extra columns of a semi-active run: the damper's coefficient c_k at each row, N·s/m.
+DAMPING_COLUMNS = ("damping_f", "damping_r")
+
+
+@dataclass(frozen=True)
+class SkyhookParameters:
+    """A semi-active design's rule, each a (front, rear) pair in N·s/m: ``c_sky`` (the skyhook damping), ``b_min``
+    and ``b_max`` (the damper's range)."""
+
+    c_sky: tuple[float, float]
+    b_min: tuple[float, float]
+    b_max: tuple[float, float]
+
+    def as_dict(self) -> dict:
+        """The summary's ``law.semi_active``: the rule, c_sky and the damper's range, [front, rear] in N·s/m."""
+        return {"rule": "skyhook", "c_sky": list(self.c_sky), "b_min": list(self.b_min), "b_max": list(self.b_max)}
+
+
+def damping(sky: float, low: float, high: float, body: float, relative: float) -> float:
+    """The damper's coefficient c (N·s/m) for the body's absolute vertical velocity over the axle ``body`` and the
+    suspension's velocity ``relative`` (m/s, positive in extension), on floats (the module's docstring:
+    c = clip(sky·body/relative, low, high) where body·relative > 0, else ``low``)."""
+    demand = sky * body  # −F*: the force the damper should resist the motion with
+    if demand * relative > 0.0:
+        c = demand / relative
+        if c < low:
+            return low
+        return high if c > high else c
+    return low
+
+
+def centred(now: float, before: float) -> float:
+    """The velocity at the step's instant from the readings at this step and the last, 1.5·now − 0.5·before (m/s)."""
+    return 1.5 * now - 0.5 * before
+
+
+@dataclass(frozen=True, eq=False)
+class SemiActiveLaw:
+    """The semi-active part of a law (:class:`mjsusp.laws.controller.FeedbackLaw`): the rule's parameters per axle and
+    where the velocities it reads are in the sensor data.
+
+    Attributes
+    ----------
+    parameters : SkyhookParameters
+        The design's rule.
+    sky, low, high : numpy.ndarray
+        (2,) c_sky, b_min and b_max, front and rear, N·s/m.
+    lever : numpy.ndarray
+        (2,) +a and −b (m): the body's velocity over each axle is ż_cg + lever·θ̇.
+    dampers : numpy.ndarray
+        (2,) the actuator ids of the front and rear ``damper_*`` motors.
+    heave, pitch : int
+        The sensordata columns of ż_cg and θ̇.
+    suspension : numpy.ndarray
+        (2,) the sensordata columns of the suspensions' velocities.
+    """
+
+    parameters: SkyhookParameters
+    sky: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    lever: np.ndarray
+    dampers: np.ndarray
+    heave: int
+    pitch: int
+    suspension: np.ndarray

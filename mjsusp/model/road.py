@@ -1,0 +1,270 @@
+"""Road profiles: height along the road, sampled on a uniform grid (the heightfield's grid).
+
+Coordinates: ``x`` is metres along the road; the truck starts with its rear wheel at the road's first sample
+and its front wheel one wheelbase ahead, so a run of ``duration`` s at ``speed`` m/s needs a road of at least
+``speed·duration + wheelbase`` m. Heights are metres, z up.
+
+Roads (``make_road`` specs)
+---------------------------
+``rough``
+    The thesis's "rough terrain with Gaussian noise" (§4.2.7.1). The thesis gives neither amplitude nor
+    bandwidth; this package uses band-limited white Gaussian noise: white Gaussian noise, ideal (brick-wall,
+    zero-phase) low-pass filtered in space at ``ROUGH_CUTOFF`` = 1 cycle/m (wavelengths ≥ 1 m, i.e. up to
+    20 Hz at 20 m/s, above both wheel-hop modes at 13.6 and 16.1 Hz), with zero mean and an RMS height of
+    ``ROUGH_RMS`` = 3.8 mm. Its one-sided PSD is flat, ``ROUGH_RMS² / ROUGH_CUTOFF`` m³, from 0 to 1 cycle/m
+    and zero above. The RMS was calibrated with the linear passive half car (``scripts/calibrate_rough_road.py``:
+    eqs 6-19…6-22, rear wheel delayed by wheelbase/speed) so that the empty truck at 20 m/s sees about
+    1.5 m/s² RMS heave acceleration of the CG; measured over 180 s, mean of seeds 0…4: 1.51 m/s² at
+    cargo 0 (Ms 7257.4 kg) and 0.42 m/s² at 18 000 kg cargo (Ms 25 257.4 kg, J 55 698.84 kg m², a 3.0939 m).
+``custom``
+    The thesis's combined profile (§4.2.7.2); dimensions in :class:`CustomLayout`, positions from
+    :func:`custom_events`. With the defaults (x of the road, m):
+
+    ======================  ===============  =================================================================
+    event                   x, m             shape
+    ======================  ===============  =================================================================
+    lead-in (flat)          0 … 400          the front wheel (3.73 m ahead of x = 0) reaches 400 m after 19.8 s
+                                             at 20 m/s
+    ``single_bump``         400 … 403        one raised-cosine bump, 0.1 m high, 3 m long
+    flat                    403 … 503        100 m
+    ``double_bump``         503 … 516        two bumps, starts 10 m apart (7 m flat between them)
+    flat                    516 … 616
+    ``triple_bump``         616 … 639        three bumps, starts 10 m apart
+    flat                    639 … 739
+    ``ramp``                739 … 1339       parabolic vertical curve 739…789 (grade 0 → 7 %), constant 7 %
+                                             grade 789…1289 (500 m), parabolic curve 1289…1339 (7 % → 0);
+                                             rises 38.5 m; the road stays level at the top
+    flat (level top)        1339 … 1439
+    ``rough``               1439 … 2239      "symmetric noise": 400 m of the rough road's noise (same RMS and
+                                             cutoff, zero mean, tapered in and out over 10 m) followed by its
+                                             mirror image (the same 400 m backwards), added to the top level
+    run-out (flat)          2239 … 2400      and further if the run needs a longer road
+    ======================  ===============  =================================================================
+
+    A vertical curve of 50 m at 20 m/s gives 0.56 m/s² of vertical acceleration (v²·0.07/50).
+``iso-A`` … ``iso-H``
+    ISO 8608 roads: displacement PSD Gd(n) = Gd(n0)·(n/n0)⁻², n0 = 0.1 cycles/m, Gd(n0) the class's geometric
+    mean (``ISO_8608_GD``), by spectral synthesis (a sum of cosines with the PSD's amplitudes and uniformly
+    random phases) over ISO 8608's band, 0.011 … 2.83 cycles/m, its top raised to 3 cycles/m (``ISO_BAND``).
+    Shorter wavelengths are left out: the tire's contact patch (~0.3 m) filters them, and at 20 m/s they reach
+    60 Hz and beyond, which a 1 ms step resolves with only a few steps a period.
+a path to a ``.csv`` file
+    Header ``x,z``, x strictly increasing; resampled linearly to the grid (:func:`load_road_csv`).
+
+Every generated road starts at height 0 with zero slope: its noise is multiplied by a raised-cosine window over
+the first ``TAPER_LENGTH`` = 10 m, so a truck at static equilibrium at x = 0 gets no step. A seed of ``None``
+means seed 0, so that every run is reproducible; the same seed gives the same road, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import scipy.signal
+
+from mjsusp.core import defaults
+from mjsusp.core.errors import InputError, shown
+from mjsusp.core.parse import PLAIN_NUMBER
+from mjsusp.model.road_grid import (  # noqa: F401 (the grid's names stay importable from here)
+    CSV_HEADER,
+    DEFAULT_SPACING,
+    MAX_ROAD_LENGTH,
+    Road,
+    grid_size,
+)
+from mjsusp.model.road_profiles import (  # noqa: F401 (the generated roads' names stay importable from here)
+    CUSTOM_MIN_LENGTH,
+    ISO_8608_GD,
+    ISO_8608_N0,
+    ISO_BAND,
+    ROUGH_CUTOFF,
+    ROUGH_RMS,
+    SINES,
+    TAPER_LENGTH,
+    CustomLayout,
+    custom_events,
+    custom_road,
+    flat_road,
+    iso8608_psd,
+    iso_road,
+    rough_road,
+    sines_road,
+)
+
+# Bounds on a road file (the reasons beside the values in mjsusp.core.defaults, where --help reads them).
+MAX_ROAD_POINTS = defaults.MAX_ROAD_POINTS  # data rows of a road file
+MAX_ROAD_FILE_BYTES = 64 * MAX_ROAD_POINTS  # a road file's size: 64 bytes a row (``Road.to_csv`` writes ~40)
+MAX_ROAD_HEIGHT = 10_000.0  # m: |z| of a road file (the heightfield's float32 heights keep ~1 mm over it)
+
+
+# --------------------------------------------------------------------------------------------------- CSV files
+
+
+def load_road_csv(path: str | Path, spacing: float = DEFAULT_SPACING) -> Road:
+    """Read an ``x,z`` CSV road file (m) and resample it linearly to a uniform grid.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file: header ``x,z``, then one ``x,z`` row a line, x strictly increasing, at least two rows.
+    spacing : float
+        Grid spacing, m. The grid starts at the first x and ends at or before the last x.
+
+    Raises
+    ------
+    ValueError
+        With a one-line message naming the file and the bad line or x.
+    """
+    path = Path(path)
+    x, z = _read_xz(path)
+    span = x[-1] - x[0]
+    if span > MAX_ROAD_LENGTH:
+        raise InputError(
+            f"road file {path}: spans {shown(span)} m (x {shown(x[0])}..{shown(x[-1])} m), more than a road may: "
+            f"{MAX_ROAD_LENGTH / 1e3:g} km"
+        )
+    if abs(x[0]) > MAX_ROAD_LENGTH:
+        raise InputError(
+            f"road file {path}: starts at x = {shown(x[0])} m, beyond ±{MAX_ROAD_LENGTH / 1e3:g} km (the grid would "
+            "lose its precision)"
+        )
+    n = int(math.floor(span / spacing + 1e-9)) + 1
+    if n < 2:
+        raise InputError(f"road file {path}: spans {x[-1] - x[0]:g} m, less than one grid spacing of {spacing:g} m")
+    grid = x[0] + spacing * np.arange(n)
+    description = f"road file {path.name}: {x.size} points, x {x[0]:g}..{x[-1]:g} m, resampled every {spacing:g} m"
+    return Road(path.name, np.interp(grid, x, z), spacing, float(x[0]), None, description)
+
+
+def _read_xz(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """The validated x and z columns of a road file, m."""
+    try:
+        size = path.stat().st_size
+        if size > MAX_ROAD_FILE_BYTES:
+            raise InputError(
+                f"road file {path} is {size / 2**20:.4g} MiB, more than a road file may be "
+                f"({MAX_ROAD_FILE_BYTES / 2**20:g} MiB: {MAX_ROAD_POINTS:,} rows)"
+            )
+        text = path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise InputError(f"road file {path} does not exist") from None
+    except UnicodeDecodeError as error:
+        raise InputError(f"road file {path} is not UTF-8 text (byte {error.start}: {error.reason})") from None
+    except OSError as error:
+        raise InputError(f"road file {path} cannot be read: {error.strerror or error}") from None
+    lines = text.splitlines()
+    if len(lines) - 1 > MAX_ROAD_POINTS and sum(1 for line in lines[1:] if line.strip()) > MAX_ROAD_POINTS:
+        raise InputError(f"road file {path} has more than {MAX_ROAD_POINTS:,} data rows, the most a road file may have")
+    header = tuple(cell.strip() for cell in lines[0].split(",")) if lines else ()
+    if header != CSV_HEADER:
+        raise InputError(f"road file {path} line 1: header must be 'x,z', got {lines[0] if lines else ''!r}")
+    xs: list[float] = []
+    zs: list[float] = []
+    for number, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        x, z = _parse_row(path, number, line)
+        if xs and not x > xs[-1]:
+            raise InputError(
+                f"road file {path} line {number}: x = {x:g} m is not greater than the previous x = {xs[-1]:g} m "
+                "(x must be strictly increasing)"
+            )
+        xs.append(x)
+        zs.append(z)
+    if len(xs) < 2:
+        raise InputError(f"road file {path}: has {len(xs)} data rows, needs at least 2")
+    return np.array(xs), np.array(zs)
+
+
+def _parse_row(path: Path, number: int, line: str) -> tuple[float, float]:
+    """x and z of one data line, m, both finite."""
+    cells = [cell.strip() for cell in line.split(",")]
+    if len(cells) != 2:
+        raise InputError(f"road file {path} line {number}: expected 2 values 'x,z', got {len(cells)}: {line.strip()!r}")
+    values = []
+    for name, cell in zip(CSV_HEADER, cells):
+        if not PLAIN_NUMBER.fullmatch(cell):  # float() would also take '1_0' (10), '١٠' and the like
+            raise InputError(f"road file {path} line {number}: {name} = {cell!r} is not a number")
+        values.append(float(cell))
+    x, z = values
+    if not math.isfinite(x):
+        raise InputError(f"road file {path} line {number}: x is {x} (not finite)")
+    if not math.isfinite(z):
+        raise InputError(f"road file {path} line {number}: z is {z} at x = {x:g} m (not finite)")
+    if abs(z) > MAX_ROAD_HEIGHT:
+        raise InputError(
+            f"road file {path} line {number}: z = {shown(z)} m is beyond ±{MAX_ROAD_HEIGHT / 1e3:g} km at x = {x:g} m"
+        )
+    return x, z
+
+
+# ----------------------------------------------------------------------------------------------- dispatch
+
+ROAD_SPECS: tuple[str, ...] = ("rough", "custom", "sines", "flat", *(f"iso-{c}" for c in ISO_8608_GD))
+
+
+def make_road(spec: str | Path, length: float, seed: int | None = None, spacing: float = DEFAULT_SPACING) -> Road:
+    """The road a run asks for.
+
+    Parameters
+    ----------
+    spec : str or Path
+        ``rough``, ``custom``, ``sines``, ``flat``, ``iso-A`` … ``iso-H`` (upper-case class letter), or a path to a
+        ``.csv`` file.
+    length : float
+        Length the run needs, m (speed × duration + wheelbase). Generated roads are that long, rounded up to
+        the grid (the custom road at least 2400 m); a file must be at least that long.
+    seed : int or None
+        Seed of a generated road; ``None`` means 0 (reproducible). Ignored for a file.
+    spacing : float
+        Grid spacing, m.
+
+    Raises
+    ------
+    ValueError
+        An unknown spec (the message lists the valid ones), a bad file, or a file shorter than ``length``.
+    """
+    text = str(spec)
+    if isinstance(spec, Path) or text.lower().endswith(".csv"):
+        road = load_road_csv(text, spacing)
+        if road.length < length - 1e-9:
+            raise InputError(
+                f"road file {text} is {road.length:g} m long, the run needs {length:g} m (speed × duration + wheelbase)"
+            )
+        return road
+    if text == "rough":
+        return rough_road(length, seed, spacing)
+    if text == "custom":
+        return custom_road(length, seed, spacing)
+    if text == "sines":
+        return sines_road(length, seed, spacing)
+    if text == "flat":
+        return flat_road(length, spacing)
+    if text.startswith("iso-") and text[4:] in ISO_8608_GD:
+        return iso_road(text[4:], length, seed, spacing)
+    check_road_spec(text)
+    raise AssertionError(f"road {text!r} is in ROAD_SPECS but not made")  # pragma: no cover
+
+
+def check_road_spec(spec: str | Path) -> None:
+    """Raise InputError unless ``spec`` names a road :func:`make_road` makes or a ``.csv`` file (not read here)."""
+    text = str(spec)
+    if isinstance(spec, Path) or text.lower().endswith(".csv") or text in ROAD_SPECS:
+        return
+    raise InputError(f"unknown road {text!r}: expected one of {', '.join(ROAD_SPECS)} or a path to a .csv file")
+
+
+def welch_psd(road: Road, nperseg: int = 4096) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided displacement PSD of ``road`` by Welch's method (Hann window, 50 % overlap).
+
+    Returns
+    -------
+    n : numpy.ndarray
+        Spatial frequency, cycles/m.
+    psd : numpy.ndarray
+        One-sided PSD, m³ (m² per cycle/m).
+    """
+    n, psd = scipy.signal.welch(road.z, fs=1.0 / road.spacing, nperseg=min(nperseg, road.z.size))
+    return n, psd
