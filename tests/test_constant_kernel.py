@@ -36,7 +36,8 @@ def test_the_command_makes_each_law_s_road_terms_at_every_step_from_one_copy_of_
         prepare(RunSpec(controller=c, cargo=m, road="rough", duration=0.2, mode="linear", seed=4))
         for c, m in [("ride_quality_half", 0.0), ("passive", 0.0), ("ride_quality_quarter", 18000.0)]
     ]
-    laws = Laws([run.law for run in runs], [[], [], []])
+    models, spec = [run.truck_model for run in runs], runs[0].spec
+    laws = Laws([run.law for run in runs], [[], [], []], models, spec.speed, spec.dt)
     assert laws.roads.shape[0] == 2 and list(laws.road_of) == [0, 0, 1]  # the CG, so the wheels, move with cargo
     ns, nu = runs[0].truck_model.model.nsensordata, runs[0].truck_model.model.nu
     zeros, ctrl, damping = np.zeros((3, ns)), np.zeros((3, nu)), np.zeros((3, 2))

@@ -14,13 +14,13 @@ import pytest
 from mjsusp.core.errors import InputError
 from mjsusp.design.lqr import SCHEDULE_CARGOS, default_integral_weights
 from mjsusp.design.pitch_stability import pitch_stability
+from mjsusp.laws import lqr as lqr_law
 from mjsusp.laws.designs import design_from_dict, load_design
 from mjsusp.model import driving
 from mjsusp.model.driving import DriveCommand as Command
 from mjsusp.model.road import custom_events
 from mjsusp.model.vehicle import HORSEPOWER, Vehicle
 from mjsusp.rollout import RunSpec, prepare, simulate, simulate_many
-from mjsusp.sim import kernel
 from mjsusp.sim.fleet import Fleet, step_fleet
 from mjsusp.sim.linearise import linearise
 
@@ -151,12 +151,12 @@ def test_anti_windup_holds_an_integrator_whose_actuator_is_at_its_limit(limit):
     if limit == "force":
         design = dataclasses.replace(design, force_limit=100.0, name="100 N")
     run, fleet, data = _one_truck(design)
-    tm, st, dt = run.truck_model, fleet.state[0], run.spec.dt
+    tm, st, dt = run.truck_model, fleet.law_state[0], run.spec.dt
     gain = run.law.integral_gain
     assert gain[0, 0] > 0  # a sagging body (x1 < 0) makes ξ fall and −G_i·ξ lift it
     for deflection, deeper in ((-0.001, True), (0.001, False)):
         fleet.start(0, data)
-        st[kernel.S_XI_F] = -2.0  # −G_i·ξ pushes the front up: beyond 100 N, or beyond P/|v|
+        st[lqr_law.XI_F] = -2.0  # −G_i·ξ pushes the front up: beyond 100 N, or beyond P/|v|
         data.qpos[tm.suspension_front.qpos] = deflection
         if limit == "power":
             data.qvel[tm.suspension_front.qvel] = 5.0  # P/|v| ≈ 6 kN
@@ -166,14 +166,14 @@ def test_anti_windup_holds_an_integrator_whose_actuator_is_at_its_limit(limit):
             assert front > 100.0  # commanded beyond the force range, which MuJoCo applies
         else:
             assert front == pytest.approx(
-                design.power_limits[0] / abs(data.sensordata[fleet.addresses[kernel.I_POWER_VEL_F]])
+                design.power_limits[0] / abs(data.sensordata[int(fleet.law_params[0, lqr_law.VELOCITY_F])])
             )
         if deeper:  # x1 < 0: dt·x1 lowers ξ_f, −G_i·ξ_f rises: further into the upper limit
-            assert st[kernel.S_XI_F] == -2.0 and st[kernel.S_HELD_F] == 1.0
+            assert st[lqr_law.XI_F] == -2.0 and st[lqr_law.HELD_F] == 1.0
         else:
-            assert st[kernel.S_XI_F] == pytest.approx(-2.0 + dt * deflection, abs=1e-15)
-            assert st[kernel.S_HELD_F] == 0.0
-        assert st[kernel.S_XI_R] == pytest.approx(dt * float(data.qpos[tm.suspension_rear.qpos]), abs=1e-15)
+            assert st[lqr_law.XI_F] == pytest.approx(-2.0 + dt * deflection, abs=1e-15)
+            assert st[lqr_law.HELD_F] == 0.0
+        assert st[lqr_law.XI_R] == pytest.approx(dt * float(data.qpos[tm.suspension_rear.qpos]), abs=1e-15)
 
 
 def test_anti_windup_in_a_run_keeps_the_integrators_from_winding_up():
@@ -191,8 +191,8 @@ def test_a_law_without_integral_action_leaves_the_integrators_alone():
     run, fleet, data = _one_truck("ride_quality_half", 0.0)
     data.qpos[run.truck_model.suspension_front.qpos] = 0.01
     _step_forces(run, fleet, data)
-    assert fleet.params[0, kernel.P_INTEGRAL] == 0.0 and fleet.integrators(0) is None
-    assert not fleet.state[0, [kernel.S_XI_F, kernel.S_XI_R, kernel.S_HELD_F, kernel.S_HELD_R, kernel.S_CLIMB]].any()
+    assert fleet.law_params[0, lqr_law.INTEGRAL] == 0.0 and fleet.integrators(0) is None
+    assert not fleet.law_state[0, [lqr_law.XI_F, lqr_law.XI_R, lqr_law.HELD_F, lqr_law.HELD_R, lqr_law.CLIMB]].any()
 
 
 def _collect(chunks, start, rows):

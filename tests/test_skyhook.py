@@ -1,4 +1,4 @@
-"""The semi-active skyhook design (mjsusp/laws/semiactive.py, controllers/skyhook.toml): a damper that only
+"""The semi-active skyhook design (mjsusp/laws/skyhook.py, controllers/skyhook.toml): a damper that only
 dissipates."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from conftest import simulate_row
 from mjsusp.core.errors import InputError
 from mjsusp.laws.controller import check_timestep, fixed_damping, semi_active_law
 from mjsusp.laws.designs import design_from_dict, load_design
-from mjsusp.laws.semiactive import DAMPING_COLUMNS, SkyhookParameters, centred, damping
+from mjsusp.laws.skyhook import DAMPING_COLUMNS, SkyhookParameters, centred, damping
 from mjsusp.model import driving
 from mjsusp.model.vehicle import Vehicle
 from mjsusp.rollout import RunSpec, prepare, simulate, simulate_many
@@ -186,7 +186,8 @@ def test_the_compiled_command_sets_each_trucks_dampers_by_the_rule_on_floats():
     now, before = (generator.normal(size=(3, runs[0].truck_model.model.nsensordata)) for _ in range(2))
     now[0, laws[0].semi_active.suspension[0]] = 0.0  # v̂ = 0 at the front of the first: b_min
     before[0, laws[0].semi_active.suspension[0]] = 0.0
-    arguments = Laws(laws, [[], [], []]).arguments()
+    models = [run.truck_model for run in runs]
+    arguments = Laws(laws, [[], [], []], models, runs[0].spec.speed, runs[0].spec.dt).arguments()
     ctrl, coefficients = np.zeros((3, runs[0].truck_model.model.nu)), np.zeros((3, 2))
     constant_kernel.command(0, now, before, *arguments, ctrl, coefficients)
     for i, law in enumerate(laws):
@@ -194,7 +195,8 @@ def test_the_compiled_command_sets_each_trucks_dampers_by_the_rule_on_floats():
         semi = law.semi_active
         if semi is None:  # an LQR design's ctrl is the law's product (to the summation's rounding)
             np.testing.assert_allclose(ctrl[i], linear, rtol=1e-12, atol=1e-9)
-            assert not coefficients[i].any()
+            truck = runs[i].truck_model.truck  # its dampers keep the vehicle's coefficients
+            assert coefficients[i].tolist() == [truck.front.suspension_damping, truck.rear.suspension_damping]
             continue
         heave, pitch = (centred(float(now[i, c]), float(before[i, c])) for c in (semi.heave, semi.pitch))
         for side in range(2):

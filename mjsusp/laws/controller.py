@@ -30,7 +30,7 @@ more than its share of the engine's power (Table 7.1).
 
 Semi-active dampers
 -------------------
-A skyhook design (:mod:`mjsusp.laws.semiactive`) has no gains: its law's suspension-motor rows are 0, and its damper
+A skyhook design (:mod:`mjsusp.laws.skyhook`) has no gains: its law's suspension-motor rows are 0, and its damper
 rows
 hold the damper at its floor, −b_min·v. Every loop then sets the dampers' ctrl itself, step by step, to −c_k·v̂_k
 with c_k from the rule on the same centred velocities (``FeedbackLaw.semi_active``); :func:`check_timestep` checks
@@ -48,14 +48,16 @@ integrates ξ (:mod:`mjsusp.sim.kernel`, which says how). A scheduled design's G
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Any
 
 import mujoco
 import numpy as np
 
 from mjsusp.core.errors import InputError
 from mjsusp.design.linear import half_car
-from mjsusp.laws.designs import ControllerDesign
-from mjsusp.laws.semiactive import SemiActiveLaw
+from mjsusp.laws.design_file import ControllerDesign
+from mjsusp.laws.family import VELOCITY_EPSILON, power_limited_force  # noqa: F401 (importable from here)
+from mjsusp.laws.skyhook import SemiActiveLaw
 from mjsusp.model.mjcf import TruckModel, hub_rest_height
 
 #: Sensors that give the half-car state, in the order of eq 6-23, with the component each reads.
@@ -70,7 +72,6 @@ STATE_SENSORS: tuple[tuple[str, int], ...] = (
     ("wheel_rear_linvel", 2),
 )
 TIRE_DEFLECTION_STATES = (2, 6)  # x3, x7: hub height (about rest) minus road height
-VELOCITY_EPSILON = 1e-9  # m/s, below which the power limit does not bind
 #: s: a law with integral action takes its vertical velocities from the road's mean climb, its rate under the hubs
 #: low-passed with this time constant (:mod:`mjsusp.sim.kernel`, "The road's climb"). Its corner, 0.32 Hz, lies
 #: below the body's modes (1–2.5 Hz) and its span is three bumps' length at 20 m/s, so that w carries a grade and
@@ -148,6 +149,11 @@ class FeedbackLaw:
     semi_active : SemiActiveLaw or None
         A skyhook design's rule, which sets the dampers' ctrl every step (the damper rows of K hold b_min); None for
         the others.
+    approach : str
+        The design's approach, which names the law family that applies the law (:mod:`mjsusp.laws.registry`).
+    parameters : object or None
+        The design's own parameters (:attr:`mjsusp.laws.design_file.ControllerDesign.parameters`), for a family
+        whose law has any.
     """
 
     K: np.ndarray
@@ -164,6 +170,8 @@ class FeedbackLaw:
     integral_gain: np.ndarray | None = None
     known_cargo: float | None = None
     semi_active: SemiActiveLaw | None = None
+    approach: str = "half"
+    parameters: Any = None
 
     def offset_at(self, step: int) -> np.ndarray:
         """The road's part of every actuator's ctrl at step ``step``, (nu,), N."""
@@ -262,13 +270,13 @@ def feedback_law(
     semi_active = None if skyhook is None else semi_active_law(truck_model, design)
     return FeedbackLaw(
         K, K_previous, np.column_stack(road), np.column_stack(road_rate), kind, coefficients, side, gain, limits,
-        velocity_columns, suspension, integral_gain, known_cargo, semi_active,
+        velocity_columns, suspension, integral_gain, known_cargo, semi_active, design.approach, design.parameters,
     )  # fmt: skip
 
 
 def semi_active_law(truck_model: TruckModel, design: ControllerDesign) -> SemiActiveLaw:
     """A skyhook design's rule on ``truck_model``: its parameters, the lever arms of the truck as loaded (+a, −b) and
-    the sensor columns of the velocities it reads (:mod:`mjsusp.laws.semiactive`)."""
+    the sensor columns of the velocities it reads (:mod:`mjsusp.laws.skyhook`)."""
     parameters, truck = design.skyhook, truck_model.truck
     if parameters is None:
         raise ValueError(f"{design.name} is not a semi-active design (approach {design.approach})")
@@ -303,7 +311,7 @@ def law_summary(design: ControllerDesign, law: FeedbackLaw) -> dict:
     at (None for passive and skyhook); ``schedule_cargos``; ``integral`` and ``integral_gain`` (G_i). A driving run
     with integral action adds its integrators' end (:meth:`mjsusp.sim.fleet.Fleet.integrators`). A semi-active
     design adds ``semi_active``: its rule (``skyhook``), c_sky and the damper's range b_min … b_max, [front, rear]
-    in N·s/m (:meth:`mjsusp.laws.semiactive.SkyhookParameters.as_dict`).
+    in N·s/m (:meth:`mjsusp.laws.skyhook.SkyhookParameters.as_dict`).
     """
     active = design.feedback
     scheduled = design.scheduled and active
@@ -319,19 +327,6 @@ def law_summary(design: ControllerDesign, law: FeedbackLaw) -> dict:
     if law.semi_active is not None:
         record["semi_active"] = law.semi_active.parameters.as_dict()
     return record
-
-
-def power_limited_force(force: float, velocity: float, limit: float) -> float:
-    """Clip |F| to P/|v| so that |F·v| ≤ P (force N, velocity m/s, limit W; |v| taken as at least
-    ``VELOCITY_EPSILON``): the one statement of the rule, which both compiled loops compile
-    (:mod:`mjsusp.sim.constant_kernel`, :mod:`mjsusp.sim.kernel`). numpy.clip's definition,
-    min(max(F, −bound), bound), each NaN-propagating as numpy's."""
-    speed = abs(velocity)
-    bound = limit / (VELOCITY_EPSILON if speed < VELOCITY_EPSILON else speed)  # NaN speed: NaN, as numpy's
-    low = -bound
-    if not (force > low or force != force):
-        force = low
-    return force if force < bound or force != force else bound
 
 
 def closed_loop_transition(truck_model: TruckModel, law: FeedbackLaw) -> np.ndarray:

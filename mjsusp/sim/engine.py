@@ -97,7 +97,9 @@ class ConstantShare(Share):
             for _ in range(2)
         ]  # fmt: skip
         super().__init__(first, f, buffers)
-        self.law = Laws([r.law for r in self.runs], [_slack_tires(r) for r in self.runs]).arguments()
+        spec = self.runs[0].spec
+        self.law = Laws([r.law for r in self.runs], [_slack_tires(r) for r in self.runs],
+                        [r.truck_model for r in self.runs], spec.speed, spec.dt).arguments()  # fmt: skip
         self.acceleration = _acceleration_columns(models[0])
         self.staging = (f.staging("sensordata"), f.staging("qacc"), f.staging("ctrl"))
         for run, model, data in zip(self.runs, models, datas):
@@ -126,8 +128,8 @@ class ConstantShare(Share):
         """Each run's chunk to ``take_chunk(run, chunk, warnings)``."""
         snapshots, damping = self.buffers[slot]
         for n, (run, warnings) in enumerate(zip(self.runs, self.warnings[slot])):
-            semi_active = run.law.semi_active is not None
-            chunk = Chunk(start, snapshots[n, : count + 1], damping=damping[n, : count + 1] if semi_active else None)
+            varies = run.family.variable_damping
+            chunk = Chunk(start, snapshots[n, : count + 1], damping=damping[n, : count + 1] if varies else None)
             take_chunk(self.first + n, chunk, warnings)
 
     def energy_end(self) -> list[float]:
@@ -209,7 +211,7 @@ def _driving_chunk(run: PreparedRun, start: int, rows: np.ndarray) -> Chunk:
     """A driving run's chunk from the fleet's records: the rows of ``driving.COLUMNS``, and a semi-active run's
     dampers' coefficients, which a wide record carries after them (:mod:`mjsusp.sim.kernel`)."""
     width = len(driving.COLUMNS)
-    damping = rows[:, width:] if run.law.semi_active is not None else None
+    damping = rows[:, width:] if run.family.variable_damping else None
     return Chunk(start, rows[:, :width], damping=damping)
 
 

@@ -16,7 +16,8 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
-from mjsusp.laws.controller import CLIMB_TIME_CONSTANT
+from mjsusp.laws.family import OUT_WIDTH, ROAD_WIDTH, LawArrays, stacked
+from mjsusp.laws.registry import entries, family_for, index_of
 from mjsusp.model import driving
 from mjsusp.model.mjcf import TruckModel, hub_rest_height
 from mjsusp.sim import kernel as k
@@ -36,11 +37,10 @@ def _addresses(tm: TruckModel) -> np.ndarray:
     a[k.I_ACTUATOR_F], a[k.I_ACTUATOR_R] = tm.actuator_front, tm.actuator_rear
     a[k.I_DRIVE_TORQUE] = tm.drive_torque
     a[k.I_DRIVE], a[k.I_HEAVE], a[k.I_PITCH] = tm.drive.qvel, tm.heave.qvel, tm.pitch.qvel
-    a[k.I_HEAVE_VEL], a[k.I_PITCH_VEL] = sensors["heave_vel"].start, sensors["pitch_vel"].start
     return a
 
 
-def _parameters(tm: TruckModel, law, command: driving.DriveCommand, dt: float, chassis: np.ndarray) -> np.ndarray:
+def _parameters(tm: TruckModel, command: driving.DriveCommand, dt: float, chassis: np.ndarray) -> np.ndarray:
     truck = tm.truck
     vehicle = truck.vehicle
     tire, aero, line, cruise = vehicle.tire, vehicle.aero, vehicle.driveline, vehicle.cruise
@@ -67,15 +67,6 @@ def _parameters(tm: TruckModel, law, command: driving.DriveCommand, dt: float, c
     p[k.P_ROAD_LAST] = tm.road_x.size - 2
     p[k.P_CHASSIS_X0], p[k.P_CHASSIS_Z0] = chassis[0], chassis[2]
     p[k.P_NMAP], p[k.P_NGEAR] = len(vehicle.engine.speeds), len(line.gear_ratios)
-    limits = (math.inf, math.inf) if law.power_limits is None else law.power_limits
-    p[k.P_POWER_F], p[k.P_POWER_R] = limits
-    p[k.P_INTEGRAL] = 0.0 if law.integral_gain is None else 1.0
-    actuator = tm.actuator_front  # the force range MuJoCo applies to both suspension actuators
-    limited = tm.model.actuator_forcelimited[actuator] and law.integral_gain is not None
-    p[k.P_FORCE_LIMIT] = float(tm.model.actuator_forcerange[actuator, 1]) if limited else math.inf
-    p[k.P_CLIMB_FILTER] = min(1.0, dt / CLIMB_TIME_CONSTANT)
-    semi = law.semi_active
-    p[k.P_SEMI_ACTIVE] = 0.0 if semi is None else 1.0
     bushings = vehicle.bushings
     for side, (axle, travel, stiffness) in enumerate(
         ((truck.front, bushings.travel_front, bushings.stiffness_front), (truck.rear, bushings.travel_rear,
@@ -85,21 +76,7 @@ def _parameters(tm: TruckModel, law, command: driving.DriveCommand, dt: float, c
         p[base + k.A_KT], p[base + k.A_BT] = axle.tire_stiffness, axle.tire_damping
         p[base + k.A_PRELOAD], p[base + k.A_RADIUS] = tm.tire_preload[side], axle.wheel_radius
         p[base + k.A_TRAVEL], p[base + k.A_BUSHING] = travel, stiffness
-        p[base + k.A_DAMPING] = axle.suspension_damping if semi is None else semi.low[side]
-        if semi is not None:
-            p[base + k.A_SKY], p[base + k.A_LEVER] = semi.sky[side], semi.lever[side]
-            p[base + k.A_LOW], p[base + k.A_HIGH] = semi.low[side], semi.high[side]
     return p
-
-
-def _levelling(law) -> np.ndarray:
-    """(2, 3): G_i and G_v, the sum of each row's gains on the three vertical velocities (x4, x6, x8) that the road's
-    mean climb is taken from (:mod:`mjsusp.sim.kernel`); zeros without integral action."""
-    levelling = np.zeros((2, 3))
-    if law.integral_gain is not None:
-        levelling[:, :2] = law.integral_gain
-        levelling[:, 2] = law.gain[:, 3] + law.gain[:, 5] + law.gain[:, 7]
-    return levelling
 
 
 class Fleet:
@@ -109,7 +86,8 @@ class Fleet:
     ----------
     truck_models, laws, commands
         Each truck's compiled model (tire forces applied by the package), feedback law and drive command. The
-        models must share one layout (compiled from one template; roads of any length).
+        models must share one layout (compiled from one template; roads of any length). Each law is applied by its
+        family (:func:`mjsusp.laws.registry.family_for` of its approach).
     dt : float
         Physics timestep, s (the models' own).
     """
@@ -121,29 +99,19 @@ class Fleet:
         model = truck_models[0].model
         self.n = n = len(self.truck_models)
         self.addresses = _addresses(truck_models[0])
-        for law in self.laws:  # one layout: the law's actuators and power-limit columns are every truck's
-            if list(law.actuators) != [self.addresses[k.I_ACTUATOR_F], self.addresses[k.I_ACTUATOR_R]]:
-                raise ValueError("the law's actuators are not the suspension actuators of the model")
-            if list(law.velocity_columns) != list(self.laws[0].velocity_columns):
-                raise ValueError("the trucks' laws read their power limits' velocities from other sensors")
-        self.addresses[k.I_POWER_VEL_F], self.addresses[k.I_POWER_VEL_R] = self.laws[0].velocity_columns
-        a = self.addresses
-        for law in self.laws:  # the semi-active rule reads the columns of the kernel's addresses
-            semi = law.semi_active
-            if semi is not None and (
-                [semi.heave, semi.pitch] != [a[k.I_HEAVE_VEL], a[k.I_PITCH_VEL]]
-                or list(semi.suspension) != [a[k.I_POWER_VEL_F], a[k.I_POWER_VEL_R]]
-                or list(semi.dampers) != [a[k.I_DAMPER_F], a[k.I_DAMPER_R]]
-            ):
-                raise ValueError("a semi-active law reads other sensors or sets other dampers than the kernel's")
-        semi_active = any(law.semi_active is not None for law in self.laws)
-        #: the records' width: driving.COLUMNS, and the dampers' coefficients where a truck is semi-active
-        self.row_width = k.ROW_WIDTH_SEMI_ACTIVE if semi_active else len(driving.COLUMNS)
+        self.families = [family_for(law.approach) for law in self.laws]
+        #: the records' width: driving.COLUMNS, and the dampers' coefficients where a family's vary
+        varies = any(family.variable_damping for family in self.families)
+        self.row_width = k.ROW_WIDTH_SEMI_ACTIVE if varies else len(driving.COLUMNS)
+        arrays = [f.arrays(law, tm, dt) for f, law, tm in zip(self.families, self.laws, self.truck_models)]
+        self.law_params, self.law_state = stacked(arrays)
+        self.entries = entries()
+        self.sizes = np.zeros((n, 4), dtype=np.int64)  # each truck's scratch for its law's array sizes
+        self.family = np.array([index_of(family) for family in self.families], dtype=np.int64)
+        self.law_road = np.zeros((n, 1, ROAD_WIDTH))
+        self.law_out = np.zeros((n, OUT_WIDTH))
         self.params = np.stack(
-            [
-                _parameters(tm, law, c, dt, tm.model.body("chassis").pos)
-                for tm, law, c in zip(self.truck_models, self.laws, self.commands)
-            ]
+            [_parameters(tm, c, dt, tm.model.body("chassis").pos) for tm, c in zip(self.truck_models, self.commands)]
         )
         width = max(max(len(tm.truck.vehicle.engine.speeds), len(tm.truck.vehicle.driveline.gear_ratios))
                     for tm in self.truck_models)  # fmt: skip
@@ -158,13 +126,6 @@ class Fleet:
         for i, tm in enumerate(self.truck_models):
             self.roads[i, : tm.road_z.size] = tm.road_z
             self.roads[i, tm.road_z.size :] = tm.road_z[-1]
-        used = np.zeros(model.nsensordata, dtype=bool)  # the sensor columns some truck's law reads
-        for law in self.laws:
-            used |= (law.K != 0.0).any(axis=0) | (law.K_previous != 0.0).any(axis=0)
-        self.gain_columns = np.flatnonzero(used).astype(np.int64)
-        self.gains = np.stack([np.stack([law.K[:, used], law.K_previous[:, used]]) for law in self.laws])
-        self.road_gain = np.stack([law.gain[:, [2, 6]] for law in self.laws])
-        self.levelling = np.stack([_levelling(law) for law in self.laws])
         # the sparse mass matrix's entries as (row, column) pairs
         rows, cols = [], []
         for i in range(model.nv):
@@ -188,13 +149,15 @@ class Fleet:
         truck = tm.truck
         data.qvel[tm.spin_front.qvel] = speed / truck.front.wheel_radius
         data.qvel[tm.spin_rear.qvel] = speed / truck.rear.wheel_radius
-        st[:] = 0.0  # ξ = 0 among them: at static equilibrium the actuators' force is 0 = −G_i·ξ
+        st[:] = 0.0
         st[k.S_GEAR] = driving.starting_gear(truck.vehicle, speed / truck.rear.wheel_radius)
         st[k.S_LAST_SHIFT] = -p[k.P_SHIFT_STEPS]
         st[k.S_SHIFT_DEMAND] = math.nan
         st[k.S_PREVIOUS_SPEED] = speed
-        if p[k.P_INTEGRAL] != 0.0:  # the road's mean climb starts at its rate under the truck
-            st[k.S_CLIMB] = 0.5 * speed * (k._road(p, road, x_front)[1] + k._road(p, road, x_rear)[1])
+        family = self.families[i]
+        if family.start is not None:  # the law's own state at the start, on the road under the wheels
+            (z_front, slope_front), (z_rear, slope_rear) = k._road(p, road, x_front), k._road(p, road, x_rear)
+            family.start(self.law_arrays(i), speed, np.array([z_front, z_rear, slope_front, slope_rear]))
         mujoco.mj_forward(tm.model, data)
         a = self.addresses
         st[k.S_HUB_VX_F], st[k.S_HUB_VZ_F] = data.sensordata[a[k.I_VEL_F]], data.sensordata[a[k.I_VEL_F] + 2]
@@ -208,24 +171,28 @@ class Fleet:
             self.start(i, data)
         return datas
 
+    def law_arrays(self, i: int) -> LawArrays:
+        """Truck ``i``'s law params and state (views: the kernel's updates of the state are the fleet's)."""
+        return LawArrays(self.law_params[i], self.law_state[i])
+
     def integrators(self, i: int) -> dict[str, list[float]] | None:
-        """Truck ``i``'s integrators now: ξ (m s, front and rear) and the time each has held at a limit (s,
-        anti-windup); None without integral action."""
-        if self.params[i, k.P_INTEGRAL] == 0.0:
+        """What truck ``i``'s law says of its state now (its family's ``end_summary``): a law with integral action
+        its integrators, ξ (m s, front and rear) and the time each has held at a limit (s, anti-windup); None for
+        the others."""
+        family = self.families[i]
+        if family.end_summary is None:
             return None
-        st = self.state[i]
-        return {
-            "integral_end": [float(st[k.S_XI_F]), float(st[k.S_XI_R])],
-            "integral_held_time": [float(st[k.S_HELD_F] * self.dt), float(st[k.S_HELD_R] * self.dt)],
-        }
+        return family.end_summary(self.law_arrays(i), self.law_state[i], self.dt)
 
     def constants(self, select: slice) -> tuple:
         """The kernel's per-truck arrays of the trucks ``select`` (views: the kernel's updates of the state are the
         fleet's)."""
         return (
-            self.mass_rows, self.mass_cols, self.gains[select], self.gain_columns, self.previous_sensors[select],
-            self.road_gain[select], self.levelling[select], self.params[select], self.maps[select],
-            self.roads[select], self.addresses, self.state[select], self.patches[select], self.response[select],
+            self.mass_rows, self.mass_cols, self.previous_sensors[select], self.entries, self.sizes[select],
+            self.family[select],
+            self.law_params[select], self.law_state[select], self.law_road[select], self.law_out[select],
+            self.params[select], self.maps[select], self.roads[select], self.addresses, self.state[select],
+            self.patches[select], self.response[select],
         )  # fmt: skip
 
     def forces(self, step: int, qpos, qvel, sens, energy, mass, ctrl, qfrc, xfrc, rows, select: slice) -> None:

@@ -17,46 +17,15 @@ written analytically from the chassis → axle (slide) → wheel (hinge) chain (
 and M comes from MuJoCo's sparse mass matrix (``MjData.M``, after ``mj_step1``), factorised here (Cholesky of
 the 7 × 7 matrix).
 
-Integral action (levelling)
----------------------------
-A truck whose law has integral action (``P_INTEGRAL`` = 1; :func:`mjsusp.design.lqr.lqi_gain`) carries ξ, the integrated
-front and rear suspension deflections, in its state (``S_XI_F``, ``S_XI_R``). Step k's command is the law's
-u_k = K·s_k + K_prev·s_{k−1} + road terms − G_i·ξ_k + G_v·w_k, then the power limit; and then, as the
-linearisation's loop has it (:meth:`mjsusp.sim.linearise.Linearisation.closed_loop`), ξ_{k+1} = ξ_k + dt·x_k with x_k
-the deflections at the step's start.
-
-*Anti-windup* (conditional integration): while an actuator saturates, at the power limit (its command clipped) or
-at the force limit (its command beyond MuJoCo's ``forcerange``, ``P_FORCE_LIMIT``), that actuator's integrator
-holds its value for the step if its increment would push the command further into the limit,
-σ·(−G_i[j, j]·dt·x_j) > 0 with σ the sign of the saturated command (``S_HELD_*`` counts those steps).
-
-*The road's climb*: the law's vertical velocities (ż_cg, ż_uf, ż_ur, states x6, x4, x8) are absolute. On a
-steady grade the whole truck climbs at v·grade (1.4 m/s up the custom road's 7 % ramp at 20 m/s), and the velocity
-gains turn that into a steady force of the law's own making, −G_v·v·grade with G_v the sum of each row's three
-velocity gains: −45 kN at the rear for the ride-quality designs, +119 kN for heavily road holding. It saturates
-the actuators before an integrator can take it out, and a spring-cancelling design then latches on its bushing
-(ride_quality_half_levelled at 18 t, measured without this term and with the default integral weights: front
-−101 mm, rear −46 mm over the ramp, the rear at −70 kN throughout). So a levelled law takes its vertical velocities
-from the road's mean climb w, the road's rate under the hubs (the mean of v_hub·slope front and rear, from the road
-heights the law reads already) low-passed with the time constant ``P_CLIMB_FILTER`` = dt/τ
-(:data:`mjsusp.laws.controller.CLIMB_TIME_CONSTANT`): u gains +G_v·w. A bump's rise and fall mostly cancel in w; a grade
-stays in it. w is an exogenous input: it moves no
-closed-loop pole, and on a level road it is 0.
-
-ξ starts at 0: the truck starts at static equilibrium, where the actuators' force is 0 = −G_i·ξ_0; w starts at the
-climb rate under the truck at its start. The gains are fixed for the run (a scheduled design's are taken at the
-cargo sensed at rest, before the truck drives off), so there is no change of gains to carry the integrators' force
-across. A truck without integral action takes none of these steps: its numbers are those of the law without them,
-bit for bit.
-
-Semi-active dampers
--------------------
-A truck whose law is semi-active (``P_SEMI_ACTIVE`` = 1; :mod:`mjsusp.laws.semiactive`) sets its dampers' ctrl after the
-law's product: −c·v̂ with c from :func:`mjsusp.laws.semiactive.damping` (compiled here) on the centred velocities of its
-sensors at this step and the last (ż_cg, θ̇ and each suspension's velocity), each axle's rule at ``A_SKY`` …
-``A_LEVER``. Rows wider than :data:`mjsusp.model.driving.COLUMNS` (a fleet with a semi-active truck) take
-each truck's coefficients of the step at ``R_DAMPING_F``, ``R_DAMPING_R``: c, or the law's fixed coefficient
-``A_DAMPING`` (the passive damper's) for the others.
+The control law
+---------------
+Each truck's law is its family's compiled step (:mod:`mjsusp.laws.family`), called once a physics step with the
+truck's sensors at the step's start and the last step's, and the road under its hubs (heights and slopes): it gives
+the suspension actuators' forces and the dampers' ctrl and coefficients, which a wide row (a fleet with a family
+whose dampers vary) records at ``R_DAMPING_F``, ``R_DAMPING_R``. The kernel knows no family: the laws of a fleet
+come as the addresses of their entry points and each truck's index into them (``entries``, ``family``;
+:func:`mjsusp.laws.family.apply_law`), with each truck's
+params and state (``law_params``, ``law_state``). This module is the truck's physics only.
 """
 
 from __future__ import annotations
@@ -66,8 +35,7 @@ import math
 import numpy as np
 from numba import njit
 
-from mjsusp.laws import semiactive
-from mjsusp.laws.controller import power_limited_force
+from mjsusp.laws.family import apply_law
 from mjsusp.model import driving, force_laws
 
 # ------------------------------------------------------------------------------------------------ layouts
@@ -102,18 +70,10 @@ from mjsusp.model import driving, force_laws
     P_CHASSIS_Z0,
     P_NMAP,  # points of the engine map
     P_NGEAR,
-    P_POWER_F,  # W; inf: no limit
-    P_POWER_R,
-    P_INTEGRAL,  # 1: the law has integral action
-    P_FORCE_LIMIT,  # N, the suspension actuators' forcerange; inf: none
-    P_CLIMB_FILTER,  # dt/τ of the road's mean climb (integral action)
-    P_SEMI_ACTIVE,  # 1: the law's dampers are semi-active
     P_AXLE,
-) = range(35)
-#: per axle: the tire, the wheel, the bushing; the semi-active rule's c_sky, b_min, b_max (N s/m) and lever arm
-#: (+a, −b; m); the damper's fixed coefficient (N s/m)
-(A_KT, A_BT, A_PRELOAD, A_RADIUS, A_TRAVEL, A_BUSHING, A_SKY, A_LOW, A_HIGH, A_LEVER, A_DAMPING,
- AXLE_STRIDE) = range(12)  # fmt: skip
+) = range(29)
+#: per axle: the tire, the wheel, the bushing
+(A_KT, A_BT, A_PRELOAD, A_RADIUS, A_TRAVEL, A_BUSHING, AXLE_STRIDE) = range(7)
 NP = P_AXLE + 2 * AXLE_STRIDE
 
 #: per-truck state, carried from step to step
@@ -121,10 +81,7 @@ NP = P_AXLE + 2 * AXLE_STRIDE
 #: the implicit slip's values from the step's start to its end (force, ∂F/∂v_slip, μ·N and g·qvel a wheel; W)
 (S_FORCE_F, S_SLOPE_F, S_CAP_F, S_PATCH_V_F, S_FORCE_R, S_SLOPE_R, S_CAP_R, S_PATCH_V_R) = range(8, 16)
 (S_W_FF, S_W_FR, S_W_RR) = range(16, 19)
-#: integral action: the integrated deflections (m s), the steps each integrator held (anti-windup), the road's
-#: mean climb rate (m/s)
-(S_XI_F, S_XI_R, S_HELD_F, S_HELD_R, S_CLIMB) = range(19, 24)
-NS = 24
+NS = 19
 
 #: model addresses (shared by the trucks of a batch)
 (
@@ -146,12 +103,8 @@ NS = 24
     I_DRIVE,
     I_HEAVE,
     I_PITCH,
-    I_POWER_VEL_F,  # sensor columns of the suspension velocities the power limit takes
-    I_POWER_VEL_R,
-    I_HEAVE_VEL,  # sensor columns of ż_cg and θ̇ (the semi-active rule's)
-    I_PITCH_VEL,
-) = range(22)
-NA = 22
+) = range(18)
+NA = 18
 
 _C = driving.INDEX
 R_X, R_Z, R_THETA, R_XDOT, R_ZDOT, R_THETADOT = (_C[n] for n in ("x", "z_cg", "theta", "xdot", "zdot_cg", "thetadot"))
@@ -173,16 +126,12 @@ _A = {name: _C[f"{name}_f"] - R_AXLE for name in driving.AXLE_ROW}
     _A[n] for n in ("damper_force", "act_force", "bushing_force", "bushing_excess")
 )
 RPM = force_laws.RPM
-#: a wide row's dampers' coefficients over the step (N s/m), after driving.COLUMNS
+#: a wide row's dampers' coefficients over the step (N s/m), after driving.COLUMNS (``OUT_DAMPING_*``)
 R_DAMPING_F = len(driving.COLUMNS)
 R_DAMPING_R = R_DAMPING_F + 1
 ROW_WIDTH_SEMI_ACTIVE = R_DAMPING_R + 1
-# the force laws stated on floats where they are defined, compiled
-_power_limited_force = njit(cache=True)(power_limited_force)
 _slip = force_laws.slip_force
 _excess = force_laws.bushing_excess
-_damping = njit(cache=True)(semiactive.damping)
-_centred = njit(cache=True)(semiactive.centred)
 
 
 # ------------------------------------------------------------------------------------------------ force laws
@@ -212,11 +161,14 @@ def forces(
     mass: np.ndarray,
     mass_rows: np.ndarray,
     mass_cols: np.ndarray,
-    gains: np.ndarray,
-    gain_columns: np.ndarray,
     previous_sensors: np.ndarray,
-    road_gain: np.ndarray,
-    levelling: np.ndarray,
+    entries: np.ndarray,
+    sizes: np.ndarray,
+    family: np.ndarray,
+    law_params: np.ndarray,
+    law_state: np.ndarray,
+    law_road: np.ndarray,
+    law_out: np.ndarray,
     params: np.ndarray,
     maps: np.ndarray,
     roads: np.ndarray,
@@ -231,9 +183,9 @@ def forces(
 ) -> None:
     """Every force of step ``step`` for each truck (after ``mj_step1``), and the step's record row.
 
-    ``gains`` (N, 2, nu, ncolumns): the law's K and K_previous (u = K·s_k + K_prev·s_k−1 + road terms) on the sensor
-    columns ``gain_columns``, those that some truck's law reads (the others' gains are 0);
-    ``levelling`` (N, 2, 3): G_i and G_v of the trucks with integral action (the module's docstring); ``mass``
+    ``previous_sensors`` (N, ns): each truck's sensors at the last step; ``entries``, ``family``, ``law_params``,
+    ``law_state``: the laws (the module's docstring), with ``law_road`` (N, 1, 4) and ``law_out`` (N, 6) their
+    road and output rows and ``sizes`` (N, 4) scratch; ``mass``
     (N, nM): MuJoCo's sparse M, whose entry k is (``mass_rows[k]``, ``mass_cols[k]``); ``maps`` (N, 3, m): the
     engine map's speeds and torques and the gear ratios; ``roads`` (N, nroad): each truck's road heights;
     ``patches`` (N, 2, nv) receives the patch rows g (the patch's velocity along t is g·qvel) and ``response``
@@ -243,7 +195,6 @@ def forces(
     """
     a = addresses
     nv = qvel.shape[1]
-    nu = ctrl.shape[1]
     ns = sens.shape[1]
     full = np.zeros((nv, nv))
     for n in range(qpos.shape[0]):
@@ -260,35 +211,18 @@ def forces(
         qfrc[n, a[I_DRIVE]] = -drag * cos_theta
         qfrc[n, a[I_HEAVE]] = -drag * sin_theta
 
-        # the law on the sensors of this step and the last, the road under the hubs, the power limit
+        # the law, on the sensors of this step and the last and the road under the hubs
         z_f, slope_f = _road(p, road, s[a[I_POS_F]])
         z_r, slope_r = _road(p, road, s[a[I_POS_R]])
-        for u in range(nu):
-            total = 0.0
-            for c in range(gain_columns.size):
-                total += gains[n, 0, u, c] * s[gain_columns[c]]
-            term = 0.0
-            for c in range(gain_columns.size):
-                term += gains[n, 1, u, c] * previous_sensors[n, gain_columns[c]]
-            ctrl[n, u] = total + term
-        zf, zr = z_f + p[P_REST], z_r + p[P_REST]
-        ctrl[n, a[I_ACTUATOR_F]] += road_gain[n, 0, 0] * zf + road_gain[n, 0, 1] * zr
-        ctrl[n, a[I_ACTUATOR_R]] += road_gain[n, 1, 0] * zf + road_gain[n, 1, 1] * zr
-        integral = p[P_INTEGRAL] != 0.0
-        if integral:
-            climb = 0.5 * (slope_f * s[a[I_VEL_F]] + slope_r * s[a[I_VEL_R]])  # the road's rate under the hubs
-            st[S_CLIMB] += (climb - st[S_CLIMB]) * p[P_CLIMB_FILTER]
-            for side in range(2):
-                gain = levelling[n, side]
-                ctrl[n, a[I_ACTUATOR_F + side]] += gain[2] * st[S_CLIMB] - gain[0] * st[S_XI_F] - gain[1] * st[S_XI_R]
-        command_f, command_r = ctrl[n, a[I_ACTUATOR_F]], ctrl[n, a[I_ACTUATOR_R]]
-        for side in range(2):
-            actuator, limit = a[I_ACTUATOR_F + side], p[P_POWER_F + side]
-            ctrl[n, actuator] = _power_limited_force(ctrl[n, actuator], s[a[I_POWER_VEL_F + side]], limit)
-        if integral:
-            _integrate(dt, p, st, levelling[n], command_f, command_r, ctrl[n, a[I_ACTUATOR_F]],
-                       ctrl[n, a[I_ACTUATOR_R]], qpos[n, a[I_SUSP_F]], qpos[n, a[I_SUSP_R]])  # fmt: skip
-        _semi_active(p, a, s, previous_sensors[n], ctrl[n], row)
+        under = law_road[n]
+        under[0, 0], under[0, 1], under[0, 2], under[0, 3] = z_f, z_r, slope_f, slope_r
+        out = law_out[n]
+        apply_law(entries[family[n]], step, dt, s, previous_sensors[n], under, law_params[n], law_state[n], out,
+                  sizes[n])  # fmt: skip
+        ctrl[n, a[I_ACTUATOR_F]], ctrl[n, a[I_ACTUATOR_R]] = out[0], out[1]
+        ctrl[n, a[I_DAMPER_F]], ctrl[n, a[I_DAMPER_R]] = out[2], out[3]
+        if row.shape[0] > R_DAMPING_R:
+            row[R_DAMPING_F], row[R_DAMPING_R] = out[4], out[5]
         for k in range(ns):
             previous_sensors[n, k] = s[k]
 
@@ -435,65 +369,6 @@ def forces(
 
 
 @njit(cache=True)
-def _semi_active(p: np.ndarray, a: np.ndarray, s: np.ndarray, before: np.ndarray, ctrl: np.ndarray, row: np.ndarray):
-    """A semi-active truck's dampers: ctrl −c·v̂, c from the rule on the centred velocities (the module's docstring);
-    each damper's coefficient into a wide ``row``."""
-    wide = row.shape[0] > R_DAMPING_R
-    if p[P_SEMI_ACTIVE] == 0.0:
-        if wide:
-            row[R_DAMPING_F] = p[P_AXLE + A_DAMPING]
-            row[R_DAMPING_R] = p[P_AXLE + AXLE_STRIDE + A_DAMPING]
-        return
-    heave = _centred(s[a[I_HEAVE_VEL]], before[a[I_HEAVE_VEL]])
-    pitch = _centred(s[a[I_PITCH_VEL]], before[a[I_PITCH_VEL]])
-    for side in range(2):
-        base = P_AXLE + AXLE_STRIDE * side
-        relative = _centred(s[a[I_POWER_VEL_F + side]], before[a[I_POWER_VEL_F + side]])
-        body = heave + p[base + A_LEVER] * pitch
-        c = _damping(p[base + A_SKY], p[base + A_LOW], p[base + A_HIGH], body, relative)
-        ctrl[a[I_DAMPER_F + side]] = -(c * relative)
-        if wide:
-            row[R_DAMPING_F + side] = c
-
-
-@njit(cache=True)
-def _saturation(command: float, applied: float, force_limit: float) -> float:
-    """The sign of an actuator's saturation (+1 at its upper limit, −1 at its lower, 0 within): the power limit
-    clipped ``command`` to ``applied``, or ``applied`` lies beyond MuJoCo's force range."""
-    if applied != command:
-        return math.copysign(1.0, command)
-    if abs(applied) > force_limit:
-        return math.copysign(1.0, applied)
-    return 0.0
-
-
-@njit(cache=True)
-def _integrate(
-    dt: float,
-    p: np.ndarray,
-    st: np.ndarray,
-    gain: np.ndarray,
-    command_f: float,
-    command_r: float,
-    applied_f: float,
-    applied_r: float,
-    deflection_f: float,
-    deflection_r: float,
-) -> None:
-    """ξ_{k+1} = ξ_k + dt·x_k for each integrator, unless (anti-windup) its actuator saturates and the increment
-    would push that actuator's command further into the limit; then it holds (the module's docstring)."""
-    for j in range(2):
-        if j == 0:
-            sign, step = _saturation(command_f, applied_f, p[P_FORCE_LIMIT]), dt * deflection_f
-        else:
-            sign, step = _saturation(command_r, applied_r, p[P_FORCE_LIMIT]), dt * deflection_r
-        if sign * (-gain[j, j] * step) > 0.0:  # −G_i[j, j]·step: the increment's push on actuator j's command
-            st[S_HELD_F + j] += 1.0
-        else:
-            st[S_XI_F + j] += step
-
-
-@njit(cache=True)
 def finish(
     dt: float,
     qpos: np.ndarray,
@@ -586,9 +461,11 @@ def _solve(factor: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 @njit(cache=True)
 def truck_constants(constants: tuple, n: int) -> tuple:
     """:func:`forces`' constants (``mass_rows`` … ``response``) of truck ``n`` alone: its rows of the per-truck
-    arrays, the shared ones (``mass_rows``, ``mass_cols``, ``gain_columns``, ``addresses``) as they are."""
+    arrays, the shared ones (``mass_rows``, ``mass_cols``, ``entries``,
+    ``addresses``) as they are."""
     c = constants
     return (
         c[0], c[1], c[2][n : n + 1], c[3], c[4][n : n + 1], c[5][n : n + 1], c[6][n : n + 1], c[7][n : n + 1],
-        c[8][n : n + 1], c[9][n : n + 1], c[10], c[11][n : n + 1], c[12][n : n + 1], c[13][n : n + 1],
+        c[8][n : n + 1], c[9][n : n + 1], c[10][n : n + 1], c[11][n : n + 1], c[12][n : n + 1], c[13],
+        c[14][n : n + 1], c[15][n : n + 1], c[16][n : n + 1],
     )  # fmt: skip

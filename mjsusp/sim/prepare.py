@@ -22,6 +22,8 @@ from mjsusp.core.errors import InputError
 from mjsusp.design.lqr import estimate_cargo
 from mjsusp.laws.controller import FeedbackLaw, check_timestep, feedback_law
 from mjsusp.laws.designs import ControllerDesign, load_design
+from mjsusp.laws.family import LawFamily
+from mjsusp.laws.registry import family_for
 from mjsusp.model.driving import AxleAddresses, axle_addresses
 from mjsusp.model.mjcf import TruckModel, sprung_share
 from mjsusp.model.road import Road, flat_road
@@ -69,6 +71,11 @@ class PreparedRun:
     def axles(self) -> tuple[AxleAddresses, AxleAddresses]:
         """The front and the rear axle's addresses in the compiled truck."""
         return axle_addresses(self.truck_model)
+
+    @property
+    def family(self) -> LawFamily:
+        """The law family that applies the run's law (:mod:`mjsusp.laws.registry`)."""
+        return family_for(self.design.approach)
 
     @property
     def limited(self) -> bool:

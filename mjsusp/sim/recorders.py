@@ -6,7 +6,7 @@ its recorders (:class:`ChunkRecorder`), which do the rest vectorised: the trace 
 gears and engine (:class:`DrivingSummaryRecorder`); the energy ledgers are in :mod:`mjsusp.sim.ledger`.
 docs/design.md (section 6) lists every trace column with its unit and sign.
 
-A semi-active run (:mod:`mjsusp.laws.semiactive`) has its dampers' coefficient at every snapshot (``Chunk.damping``):
+A semi-active run (:mod:`mjsusp.laws.skyhook`) has its dampers' coefficient at every snapshot (``Chunk.damping``):
 its
 ``damper_power_*`` is c_k·susp_vel² with that c_k, and its trace carries c_k after the other columns
 (``damping_f``, ``damping_r``: :func:`trace_column_names`).
@@ -20,7 +20,6 @@ from typing import Any
 
 import numpy as np
 
-from mjsusp.laws.semiactive import DAMPING_COLUMNS
 from mjsusp.model import driving
 from mjsusp.model.mjcf import hub_rest_height
 from mjsusp.model.vehicle import LoadedTruck
@@ -118,13 +117,15 @@ def trace_columns(
 
 def trace_column_names(run: PreparedRun) -> tuple[str, ...]:
     """The columns of ``run``'s trace: :data:`TRACE_COLUMNS` (constant speed) or :data:`DRIVING_TRACE_COLUMNS`
-    (``nonlinear``), and a semi-active run's ``damping_f``, ``damping_r`` after them."""
+    (``nonlinear``), and the columns its law family adds after them (a semi-active run's ``damping_f``,
+    ``damping_r``)."""
     names = DRIVING_TRACE_COLUMNS if run.driving else TRACE_COLUMNS
-    return names + DAMPING_COLUMNS if run.law.semi_active is not None else names
+    return names + run.family.columns
 
 
-def _semi_active_columns(chunk: Chunk, columns: dict[str, np.ndarray]) -> None:
-    """A semi-active run's coefficients (``damping_*``) and the power its dampers dissipate at each row, c·v²."""
+def _variable_damping_columns(chunk: Chunk, columns: dict[str, np.ndarray]) -> None:
+    """A run whose dampers' coefficients vary (its law family's ``variable_damping``): the coefficients
+    (``damping_*``) and the power its dampers dissipate at each row, c·v²."""
     if chunk.damping is None:
         return
     for side, suffix in enumerate("fr"):
@@ -174,7 +175,7 @@ def snapshot_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
     columns = trace_columns(tm.truck, body, axles)
     for axle in run.axles:
         columns[f"damper_force_{axle.suffix}"] = column(axle.damper_force)  # not a trace column: the ledger's
-    _semi_active_columns(chunk, columns)
+    _variable_damping_columns(chunk, columns)
     return columns
 
 
@@ -309,7 +310,7 @@ def driving_columns(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
     for suffix in "fr":
         for name in ("traction", "slip", "bushing_force"):
             columns[f"{name}_{suffix}"] = column(f"{name}_{suffix}")
-    _semi_active_columns(chunk, columns)
+    _variable_damping_columns(chunk, columns)
     return columns
 
 

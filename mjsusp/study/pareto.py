@@ -38,7 +38,7 @@ approach with a shipped levelled design (``controllers/*_levelled.toml`` with ``
 ``<approach>_levelled``: that file's plant, integral action and gain schedule with the searched weights. The
 shipped designs (source ``thesis``) and passive are evaluated beside them.
 
-The semi-active family ``skyhook`` (:mod:`mjsusp.laws.semiactive`; ``controllers/skyhook.toml``'s damper range) searches
+The semi-active family ``skyhook`` (:mod:`mjsusp.laws.skyhook`; ``controllers/skyhook.toml``'s damper range) searches
 s = log10(c_sky/b), the skyhook damping in decades of the passive damper's b, both axles alike: ``min(designs,
 SKYHOOK_DESIGNS)`` points (3 quick, 6 full) of a seeded Sobol sample of ``SKYHOOK_BOX`` taken outward from the
 shipped design's s (:func:`outward`), which is evaluated beside them (source ``shipped``); s is in ``log10_sky``.

@@ -85,7 +85,7 @@ def _check_size(runs: int, shape: str = "") -> None:
 #: existed keep their keys.
 KEYED_WHEN_SET = ("engine_torque", "engine_off_at")
 #: The same for the design's fields (a semi-active design's rule).
-DESIGN_KEYED_WHEN_SET = ("skyhook",)
+DESIGN_KEYED_WHEN_SET = ("skyhook", "parameters")
 
 
 def configuration(spec: RunSpec) -> dict[str, Any]:

@@ -35,20 +35,26 @@ is causal and the same in every mode. v̂ = 0 gives b_min (ż_b·v̂ = 0); a v̂
 gives b_max. A groundhook share (ideal force +c_ground·ż_u, the hybrid) was measured and left out: docs/design.md,
 section 10.14, says why.
 
-:func:`damping` states the rule on floats; the loops compile it, the constant-speed modes' command
-(:mod:`mjsusp.sim.constant_kernel`) and the complex model's forces (:mod:`mjsusp.sim.kernel`), one truck as many.
+:func:`damping` states the rule on floats, compiled; :func:`step` is the family's law (:mod:`mjsusp.laws.family`),
+which every loop calls at every step, in every mode, one truck as many. The family reads a design file's
+``[skyhook]`` table (:func:`parse`) and adds the dampers' coefficients to the trace (``damping_f``,
+``damping_r``); the ledger books the dampers' work on them.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numba import cfunc, njit
+
+from mjsusp.core.errors import InputError, shown
+from mjsusp.laws.design_file import FEEDBACK_KEYS, MAX_DAMPING, ControllerDesign, check_entry
+from mjsusp.laws.family import DAMPING_COLUMNS, LAW_ENTRY, LAW_STEP, LawArrays, LawFamily, centred, views
 
 #: The keys of a design file's ``[skyhook]`` table: each a list [front, rear], N·s/m.
 SKYHOOK_KEYS = ("c_sky", "b_min", "b_max")
-#: The trace's extra columns of a semi-active run: the damper's coefficient c_k at each row, N·s/m.
-DAMPING_COLUMNS = ("damping_f", "damping_r")
 
 
 @dataclass(frozen=True)
@@ -65,6 +71,7 @@ class SkyhookParameters:
         return {"rule": "skyhook", "c_sky": list(self.c_sky), "b_min": list(self.b_min), "b_max": list(self.b_max)}
 
 
+@njit(cache=True, nogil=True)
 def damping(sky: float, low: float, high: float, body: float, relative: float) -> float:
     """The damper's coefficient c (N·s/m) for the body's absolute vertical velocity over the axle ``body`` and the
     suspension's velocity ``relative`` (m/s, positive in extension), on floats (the module's docstring:
@@ -76,11 +83,6 @@ def damping(sky: float, low: float, high: float, body: float, relative: float) -
             return low
         return high if c > high else c
     return low
-
-
-def centred(now: float, before: float) -> float:
-    """The velocity at the step's instant from the readings at this step and the last, 1.5·now − 0.5·before (m/s)."""
-    return 1.5 * now - 0.5 * before
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,3 +115,93 @@ class SemiActiveLaw:
     heave: int
     pitch: int
     suspension: np.ndarray
+
+
+#: params: c_sky, b_min, b_max (N s/m) and the lever arm (+a, −b; m) of each axle, front then rear; the sensordata
+#: columns of ż_cg and θ̇ and of each suspension's velocity
+(SKY_F, SKY_R, LOW_F, LOW_R, HIGH_F, HIGH_R, LEVER_F, LEVER_R, HEAVE, PITCH, VELOCITY_F, VELOCITY_R) = range(12)
+NPARAMS = 12
+
+
+@njit(LAW_STEP, cache=True, nogil=True)
+def step(step, dt, sensors, before, road, params, state, out):  # noqa: ARG001 (the seam's signature)
+    """No actuator force; each damper −c·v̂ with c from the rule (:func:`damping`) on the centred velocities."""
+    out[0] = 0.0
+    out[1] = 0.0
+    heave = centred(sensors[int(params[HEAVE])], before[int(params[HEAVE])])
+    pitch = centred(sensors[int(params[PITCH])], before[int(params[PITCH])])
+    for side in range(2):
+        column = int(params[VELOCITY_F + side])
+        relative = centred(sensors[column], before[column])
+        body = heave + params[LEVER_F + side] * pitch
+        c = damping(params[SKY_F + side], params[LOW_F + side], params[HIGH_F + side], body, relative)
+        out[2 + side] = -(c * relative)
+        out[4 + side] = c
+
+
+@cfunc(LAW_ENTRY, cache=True)
+def entry(step_, dt, sensors, before, road, sizes, params, state, out):
+    """:func:`step`'s C entry point (:mod:`mjsusp.laws.family`)."""
+    step(step_, dt, *views(sensors, before, road, sizes, params, state, out))
+
+
+def arrays(law: Any, truck_model: Any, dt: float) -> LawArrays:  # noqa: ARG001
+    """The rule's params on one compiled truck (:class:`SemiActiveLaw`, ``law.semi_active``); no state."""
+    semi = law.semi_active
+    params = np.zeros(NPARAMS)
+    params[SKY_F : SKY_F + 2], params[LOW_F : LOW_F + 2], params[HIGH_F : HIGH_F + 2] = semi.sky, semi.low, semi.high
+    params[LEVER_F : LEVER_F + 2] = semi.lever
+    params[HEAVE], params[PITCH] = semi.heave, semi.pitch
+    params[VELOCITY_F : VELOCITY_F + 2] = semi.suspension
+    return LawArrays(params, np.zeros(0))
+
+
+def parse(data: dict[str, Any], name: str, source: str) -> ControllerDesign:
+    """A semi-active design (``approach = "skyhook"``): its ``[skyhook]`` table, and none of the keys it has no use
+    for (the LQR's, the actuators' limits: its actuators give no force)."""
+    for key in (*FEEDBACK_KEYS, "force_limit", "power_limit"):
+        if key in data:
+            raise InputError(
+                f"{source}: {key} does not apply to a skyhook design (semi-active dampers: no LQR gains, no actuator "
+                "force)"
+            )
+    table = data.get("skyhook")
+    if not isinstance(table, dict):
+        raise InputError(f"{source}: a skyhook design needs a [skyhook] table (c_sky, b_min, b_max: [front, rear])")
+    for key in table:
+        if key not in SKYHOOK_KEYS:
+            raise InputError(f"{source}: unknown key skyhook.{key}")
+    values = {}
+    for key in SKYHOOK_KEYS:
+        if key not in table:
+            raise InputError(f"{source}: skyhook.{key} is missing ([front, rear] in N s/m)")
+        pair = table[key]
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise InputError(f"{source}: skyhook.{key} must be [front, rear] in N s/m, got {pair!r}")
+        for index, value in enumerate(pair):
+            check_entry(value, f"{source}: skyhook.{key}[{index}]", MAX_DAMPING, "N s/m")
+        values[key] = (float(pair[0]), float(pair[1]))
+    for index, axle in enumerate(("front", "rear")):
+        low, high = values["b_min"][index], values["b_max"][index]
+        if low > high:
+            raise InputError(
+                f"{source}: skyhook.b_min[{index}] = {shown(low)} is above skyhook.b_max[{index}] = {shown(high)} "
+                f"({axle})"
+            )
+        if high <= 0:
+            raise InputError(f"{source}: skyhook.b_max[{index}] must be above 0 N s/m ({axle}), got {shown(high)}")
+    parameters = SkyhookParameters(values["c_sky"], values["b_min"], values["b_max"])
+    return ControllerDesign(name=name, approach="skyhook", force_limit=None, power_limits=None, skyhook=parameters)
+
+
+FAMILY = LawFamily(
+    name="skyhook",
+    approaches=("skyhook",),
+    step=step,
+    entry=entry,
+    arrays=arrays,
+    parse=parse,
+    keys=("skyhook",),
+    columns=DAMPING_COLUMNS,
+    variable_damping=True,
+)
