@@ -11,7 +11,7 @@ import pytest
 from mjsusp.laws.designs import load_design
 from mjsusp.model.vehicle import load_vehicle
 from mjsusp.rollout import RunSpec, simulate_many
-from mjsusp.study import achievable, pareto, sweep
+from mjsusp.study import achievable, achievable_report, pareto, sweep
 
 NAN = math.nan
 
@@ -116,8 +116,8 @@ def test_skyhook_is_placed_against_the_active_designs():
 
 
 def test_skyhook_lines_say_so_when_the_search_has_none():
-    assert "no rows of the semi-active `skyhook`" in achievable._skyhook_lines([])[0]
-    lines = "\n".join(achievable._skyhook_lines(achievable.skyhook_places(ROWS)))
+    assert "no rows of the semi-active `skyhook`" in achievable_report._skyhook_lines([])[0]
+    lines = "\n".join(achievable_report._skyhook_lines(achievable.skyhook_places(ROWS)))
     assert "sky rides 70.0 % better than passive for 0.00 kJ" in lines
     assert "no skyhook design is feasible (2 evaluated); the most comfortable, sky_rough (20.0 % better)" in lines
 
@@ -170,7 +170,7 @@ def _summary(folder, spec):
 
 def test_the_section_is_written_with_its_numbers(tiny):
     out, result = tiny
-    text = achievable.section(result)
+    text = achievable_report.section(result)
     assert text.startswith("## 3h. What active suspension can achieve")
     met = [s for s in result["targets"] if s["design"]]
     assert met and any(s["design"] is None for s in result["targets"])  # at 2 s: 20 % met, 60 % not
@@ -244,7 +244,7 @@ def test_rows_of_the_pareto_experiment_are_reused(tiny, tmp_path, monkeypatch):
     monkeypatch.setattr(pareto, "run", refuse)
     again = achievable.study(tmp_path, TINY, progress=False)
     assert again["reused"] and again["search"] == tmp_path / "pareto"
-    assert "`pareto/pareto.csv` (reused, not run again)" in achievable.section(again)
+    assert "`pareto/pareto.csv` (reused, not run again)" in achievable_report.section(again)
     for first, second in zip(result["constant_speed"], again["constant_speed"]):
         assert first == second
     assert [r["total_J_per_m"] for r in result["complex_model"]] == [r["total_J_per_m"] for r in again["complex_model"]]
@@ -325,8 +325,9 @@ def test_half_efficiency_draws_twice_the_positive_work_and_an_ideal_supply_the_n
 
 def test_the_section_is_an_experiment_of_its_own_and_of_reproduce():
     from mjsusp.app.cli import build_parser
-    from mjsusp.study.reproduce import EXPERIMENTS, TITLES
+    from mjsusp.study.registry import NAMES, STUDIES
 
-    assert "achievable" in EXPERIMENTS and TITLES["achievable"] == "what active suspension can achieve"
+    assert "achievable" in NAMES and STUDIES["achievable"].title == "what active suspension can achieve"
+    assert STUDIES["achievable"].in_report
     args = build_parser().parse_args(["experiment", "achievable", "--quick", "--out", "study"])
     assert (args.name, args.quick) == ("achievable", True)

@@ -152,16 +152,17 @@ def test_errata_listing(cli):
 def test_cli_and_python_share_their_defaults():
     """The README's Python block and the CLI with the same arguments give the same run."""
     from mjsusp import rollout
-    from mjsusp.app import cli
+    from mjsusp.app import cli, commands
+    from mjsusp.core import defaults
 
     args = cli.build_parser().parse_args(
         ["simulate", "--controller", "ride_quality_half", "--cargo", "9000", "--road", "iso-C", "--duration", "30",
          "--out", "run"]
     )  # fmt: skip
-    from_cli = cli._run_spec(args)
+    from_cli = commands.run_spec(args)
     from_python = rollout.RunSpec(controller="ride_quality_half", cargo=9000.0, road="iso-C", duration=30.0)
     assert from_cli == from_python
-    assert from_python.mode == "nonlinear" and rollout.MODES == cli.defaults.MODES
+    assert from_python.mode == "nonlinear" and rollout.MODES == defaults.MODES
 
 
 def test_version_is_the_package_s(cli):
@@ -181,14 +182,14 @@ def test_designs_lists_every_shipped_design_with_its_cargo(cli):
 
 
 def test_simulate_help_names_every_road_design_and_default(cli):
-    from mjsusp.core import defaults
     from mjsusp.model.road import ROAD_SPECS
+    from mjsusp.model.road_registry import ROADS
 
     text = " ".join(cli("simulate", "--help").stdout.split())
     for road in ROAD_SPECS:
         assert road in text or (road.startswith("iso-") and "iso-A … iso-H" in text)
     assert "ride_quality_pitch_half" in text and "(default 180)" in text and "(default nonlinear)" in text
-    assert set(defaults.ROADS) - {"iso-A … iso-H", "FILE.csv"} == {r for r in ROAD_SPECS if not r.startswith("iso")}
+    assert set(ROADS) - {"iso-A … iso-H", "FILE.csv"} == {r for r in ROAD_SPECS if not r.startswith("iso")}
 
 
 @pytest.mark.parametrize("command", [["--help"], ["errata"], ["vehicle", "--cargo", "0"], ["designs"]])
@@ -221,12 +222,12 @@ def test_importing_the_environment_is_silent_without_a_display():
 
 def test_a_bug_is_not_reported_as_bad_input(cli, monkeypatch):
     """Only InputError becomes exit 2; a ValueError from inside (numpy's, say) shows as the bug it is."""
-    from mjsusp.app import cli as cli_module
+    from mjsusp.app import commands
 
     def broken(args):
         raise ValueError("operands could not be broadcast together")
 
-    monkeypatch.setattr(cli_module, "_cmd_errata", broken)
+    monkeypatch.setattr(commands, "errata", broken)  # the parser sets each subcommand's run as it is built
     with pytest.raises(ValueError, match="broadcast"):
         cli("errata")
 

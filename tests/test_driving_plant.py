@@ -163,8 +163,8 @@ def test_plant_option_errors():
 
 
 def test_linearisation_differences_the_python_forces():
-    """The tires exist only as the Python forces of driving.py: their wheel-hop modes are in the linearisation,
-    and the step's state leaves out x and the spin angles."""
+    """The tires exist only as the package's forces (the compiled kernel, mjsusp.sim.kernel): their wheel-hop modes
+    are in the linearisation, and the step's state leaves out x and the spin angles."""
     lin = complex_linearisation(0.0)
     assert lin.A.shape == (len(STATES), len(STATES)) == (18, 18) and lin.B.shape == (18, 2)
     hops = [e for e in lin.eigenvalues() if 13.0 < abs(e) / (2 * np.pi) < 18.0 and e.imag > 0]

@@ -1,18 +1,18 @@
-"""The compiled complex model (mjsusp.sim.kernel, mjsusp.sim.fleet) against the scalar statement of the model
-(mjsusp.sim.scalar_truck.DrivingTruck), and a batch of trucks against each truck alone."""
+"""The compiled complex model (mjsusp.sim.kernel, mjsusp.sim.fleet) against the tests' scalar oracle of the model
+(tests/scalar_truck.py, DrivingTruck), and a batch of trucks against each truck alone."""
 
 from __future__ import annotations
 
 import mujoco
 import numpy as np
 import pytest
+from scalar_truck import DrivingTruck
 
 from mjsusp.model import driving
 from mjsusp.model.driving import DriveCommand as Command
 from mjsusp.rollout import RunSpec, prepare
 from mjsusp.sim import kernel
 from mjsusp.sim.fleet import Fleet, step_fleet
-from mjsusp.sim.scalar_truck import DrivingTruck
 
 
 def _scalar_rows(spec: RunSpec) -> np.ndarray:

@@ -11,7 +11,7 @@ import pytest
 from mjsusp.analysis.validate import QUANTITIES, overlay_figure
 from mjsusp.rollout import RunSpec
 from mjsusp.study import experiments as ex
-from mjsusp.study import reproduce
+from mjsusp.study import sections as report_sections
 
 UNIT = re.compile(r"\((m|m/s|m/s²|rad|rad/s²|N|kN|W|kW|J|kJ|kJ/km|s|–)\)$")
 
@@ -205,10 +205,10 @@ def _drive_energy_rows():
 def test_the_reports_tables_are_narrow_and_one_format_a_column():
     energy = _energy_rows()
     sections = [
-        reproduce._energy_section(energy, ex.energy_verdicts(energy), 40.0),
-        reproduce._speed_drop_section(_speed_drop_rows(), 10.0, Path("study")),
-        reproduce._drive_energy_section(_drive_energy_rows(), Path("study")),
-        reproduce._errata(),
+        report_sections.energy_section(energy, ex.energy_verdicts(energy), 40.0),
+        report_sections.speed_drop_section(_speed_drop_rows(), 10.0, Path("study")),
+        report_sections.drive_energy_section(_drive_energy_rows(), Path("study")),
+        report_sections.errata(),
     ]
     for text in sections:
         _assert_one_format_a_column(text)
@@ -350,3 +350,24 @@ def test_the_speed_figure_shows_the_passive_truck_under_the_active_one():
     box = figure.axes[0].get_legend().get_window_extent()
     assert not _overlaps(box, figure.axes[0].get_window_extent())
     assert math.isclose(figure.axes[1].lines[0].get_linewidth(), passive.get_linewidth())
+
+
+def test_each_section_of_the_constant_speed_studies_leads_with_its_heading():
+    """sections 3a, 3b and 3d from rows of the studies' shape (mjsusp/study/sections.py)."""
+    gain_rows = [
+        {"variant": "physical", "approach": "half", "weights": "ride_quality", "model_cargo": m, "gains_cargo": g,
+         "EI_R_hp2s": 1000.0 + m / 10 - g / 100, "EI_F_hp2s": 900.0 - g / 100, "EI_R_printed_hp2s": None}
+        for m in (0.0, 18000.0) for g in (0.0, 18000.0)
+    ]  # fmt: skip
+    text = report_sections.gain_set_section(gain_rows, 20.0)
+    assert text.startswith("## 3a. Gain-set study") and "20 s on the rough road" in text
+    assert "holds in 2 of 2 model/scenario/variant cases" in text  # the 18 t gains have the lowest EI everywhere
+    ride_rows = [
+        {"controller": c, "cargo": m, "ZI": z, "TI": t}
+        for c, m, z, t in (("ride_quality_quarter", 0.0, 1.0, 1.0), ("ride_quality_half", 0.0, 2.0, 2.0),
+                           ("ride_quality_quarter", 18000.0, 1.0, 3.0), ("ride_quality_half", 18000.0, 2.0, 1.0))
+    ]  # fmt: skip
+    text = report_sections.ride_section(ride_rows, 40.0)
+    assert text.startswith("## 3b. Ride indices") and "lower TI at 18000 kg" in text
+    figures = report_sections.figures_section([Path("study/figures/event_ramp.png")], Path("study"))
+    assert figures.startswith("## 3d. Figures") and figures.endswith("![event_ramp](figures/event_ramp.png)")

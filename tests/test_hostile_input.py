@@ -32,7 +32,7 @@ from mjsusp.core.errors import InputError
 from mjsusp.design.lqr import design_gains
 from mjsusp.design.weights import WeightSet
 from mjsusp.laws.designs import MAX_WEIGHT
-from mjsusp.model import road
+from mjsusp.model import road, road_file
 from mjsusp.model.road import MAX_ROAD_LENGTH, Road
 from mjsusp.model.vehicle import Vehicle
 from mjsusp.rollout import MAX_SPEED, MAX_STEPS, MAX_TRACE_ROWS, MIN_DT, RunResult, RunSpec, write_atomically
@@ -176,7 +176,7 @@ def test_a_bad_road_file_exits_2_naming_the_file_and_the_value(capfd, tmp_path, 
     ("bound", "value", "named"), [("MAX_ROAD_POINTS", 5, "data rows"), ("MAX_ROAD_FILE_BYTES", 20, "MiB")]
 )
 def test_a_road_file_with_too_many_rows_or_bytes_is_refused_unread(capfd, tmp_path, monkeypatch, bound, value, named):
-    monkeypatch.setattr(road, bound, value)
+    monkeypatch.setattr(road_file, bound, value)  # the bounds of a road file are road_file's (road re-exports them)
     path = tmp_path / "long.csv"
     path.write_text("x,z\n" + "".join(f"{x},0\n" for x in range(0, 700, 100)))
     refused(capfd, "mjcf", "--cargo", "0", "--road", path, "--duration", "1", "--out", tmp_path / "t.xml",
@@ -571,12 +571,13 @@ def test_a_bad_value_leaves_no_output_folder(cli, tmp_path):
 def test_sigterm_ends_a_command_through_system_exit(cli, monkeypatch):
     """kill (SIGTERM) unwinds the command like Ctrl-C does, so that files being written are removed."""
     from mjsusp.app import cli as cli_module
+    from mjsusp.app import commands
 
     def killed(args):
         os.kill(os.getpid(), signal.SIGTERM)
         raise AssertionError("SIGTERM did not stop the command")
 
-    monkeypatch.setattr(cli_module, "_cmd_errata", killed)
+    monkeypatch.setattr(commands, "errata", killed)  # the parser sets each subcommand's run as it is built
     with pytest.raises(SystemExit) as stop:
         cli_module.main(["errata"])
     assert stop.value.code == 128 + signal.SIGTERM

@@ -112,8 +112,8 @@ def test_a_family_defined_in_a_test_file_runs_through_the_seam(design_file, mode
     power = result.column("act_power_f")
     assert energy["actuator_f"] == pytest.approx(float(np.sum(power[:-1]) * result.spec.dt), rel=0.02, abs=20.0)
     assert abs(energy["balance_residual"]) < 1e-2
-    if mode == "nonlinear":  # the law's own state, at the run's end (its family's end_summary)
-        assert result.summary["law"]["switches"] == int(np.count_nonzero(np.diff(np.sign(front)))) > 5
+    # the law's own state, at the run's end (its family's end_summary)
+    assert result.summary["law"]["switches"] == int(np.count_nonzero(np.diff(np.sign(front)))) > 5
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -126,6 +126,7 @@ def test_the_family_in_a_batch_with_the_shipped_ones_gives_each_run_its_run_alon
         alone = simulate(spec, progress=False)
         np.testing.assert_array_equal(batched.trace, alone.trace)
         assert batched.summary["energy"] == alone.summary["energy"]
+        assert batched.summary["law"] == alone.summary["law"]
 
 
 def test_the_registry_holds_each_shipped_family_once_and_refuses_a_taken_approach():

@@ -93,6 +93,14 @@ def test_front_of_made_up_points_is_the_non_dominated_feasible_set():
         assert row["comfort_vs_passive"] == row["comfort"]
 
 
+def test_rows_are_grouped_by_cargo_and_road_in_their_order():
+    places = [(0.0, "rough"), (9000.0, "iso-C"), (0.0, "rough"), (0.0, "iso-C")]
+    rows = [{"cargo": c, "road": r, "design": i} for i, (c, r) in enumerate(places)]
+    found = pareto.groups(rows)
+    assert list(found) == [(0.0, "rough"), (9000.0, "iso-C"), (0.0, "iso-C")]
+    assert [r["design"] for r in found[(0.0, "rough")]] == [0, 2]
+
+
 def test_comfort_of_a_sinusoid_is_its_rms_times_wk():
     """The summary's comfort (the recorder's Wk filter, its state carried over chunks) of a 4 Hz sinusoid at 1 kHz:
     0.967 × its RMS (ISO 2631-1 Table 3)."""

@@ -386,7 +386,8 @@ class EnvOptions:
     cargo : float
         Cargo mass, kg.
     road : str or Road
-        ``rough``, ``custom``, ``iso-A`` … ``iso-H``, a CSV path (:func:`mjsusp.model.road.make_road`), or a Road.
+        A registered road's name (:data:`mjsusp.model.road_registry.ROADS`: ``rough``, ``iso-C``, …), a CSV path
+        (:func:`mjsusp.model.road.make_road`), or a Road.
     speed : float
         m/s.
     episode_length : float

@@ -24,16 +24,6 @@ VARIANTS = ("physical", "thesis")
 own erroneous half car and cost, which reproduce its printed gain tables; ``mjsusp errata``)."""
 VARIANT = "physical"
 
-ROADS = {
-    "rough": "the thesis's rough terrain: band-limited Gaussian noise, 3.8 mm RMS, wavelengths >= 1 m",
-    "custom": "the thesis's combined profile: single, double and triple 0.1 m bumps, a 7 % ramp, a rough stretch",
-    "flat": "a level road (the reference of the speed-drop study)",
-    "sines": "a sum of sinusoids, 0.5-10 Hz at 20 m/s",
-    "iso-A … iso-H": "ISO 8608 road classes A (very good) to H (very poor), by spectral synthesis",
-    "FILE.csv": "a road file: header x,z (m), x strictly increasing",
-}
-"""Every road a run can take, with one line each (:func:`mjsusp.model.road.make_road` makes them)."""
-
 # Bounds on a run's size, so that no value asks for more than a machine holds (sized for 2 cores and 24 GiB).
 # A constant-speed run keeps its road inputs and control offsets for every physics step (~150 B a step), every
 # run keeps its trace at the log rate (up to ~60 columns of 8 B a row) and steps in chunks; measured at the
@@ -60,19 +50,5 @@ MAX_FRAMES = 36_000  # frames of a video: 20 min at 30 fps; at 0.1-0.3 s a frame
 PLANTS = ("standard", "driving")
 """Design plants: ``standard``, the thesis's linear models (no heights); ``driving``, linearised about steady
 cruise with the CG ``cg_above_hubs`` above the hubs, the complex model's truck (:mod:`mjsusp.design.linear`)."""
-
-#: The experiments of `mjsusp experiment NAME`: reproduce's sections in order, then the design search, which
-#: reproduce leaves to `mjsusp experiment pareto` (its own smaller search feeds section 3h)
-EXPERIMENTS = (
-    "gain-sets",
-    "ride-indices",
-    "energy",
-    "figures",
-    "speed-drop",
-    "drive-energy",
-    "levelled",
-    "achievable",
-    "pareto",
-)
 
 PLANT = "standard"

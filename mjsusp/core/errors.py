@@ -10,6 +10,10 @@ class InputError(ValueError):
     """
 
 
+class UsageError(InputError):
+    """A user mistake on the command line: an unknown option, a missing or malformed value."""
+
+
 class SimulationDiverged(RuntimeError):
     """The simulation blew up or left its validity envelope; the message names the time and the quantity."""
 

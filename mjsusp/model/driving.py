@@ -37,7 +37,7 @@ on the wheel. MuJoCo steps with F0 (``mj_step2``); an extra force δF at the pat
 end by dt·M⁻¹·g·δF (g the patch's Jacobian along t, M the mass matrix of the step's start, as MuJoCo's own step
 used them; the model has no velocity-dependent joint or actuator force, so ``implicitfast`` is M·Δv = dt·f and the
 superposition is exact), which gives δF from a 2 × 2 solve (the wheels couple through the chassis), and the step's
-velocities and positions are moved by its share (:meth:`DrivingTruck.implicit_slip`). The slip loss is then that
+velocities and positions are moved by its share (:func:`mjsusp.sim.kernel.finish`). The slip loss is then that
 F's work on the slip velocity, F·v_slip,mid·dt: with F = k·v_slip,end it is k·v_end·(v_start + v_end)/2·dt a step,
 whose sum (for a constant k) cannot fall below −k·v_slip,first²·dt/4: it is a loss.
 

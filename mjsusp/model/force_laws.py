@@ -1,8 +1,8 @@
-"""The complex model's force laws stated once, on floats and arrays: the scalar statement of the model
-(:class:`mjsusp.sim.scalar_truck.DrivingTruck`, through the vehicle-object functions of :mod:`mjsusp.model.driving`)
-calls them,
-and the compiled kernel (:mod:`mjsusp.sim.kernel`) calls them too, so that the two cannot drift apart. Each is
-compiled with numba (on first call, cached), so that the compiled ones can call one another.
+"""The complex model's force laws stated once, on floats and arrays: the compiled kernel (:mod:`mjsusp.sim.kernel`),
+the package's one statement of the model, calls them, and so do the vehicle-object functions of
+:mod:`mjsusp.model.driving` (which the tests' scalar oracle of the model, tests/scalar_truck.py, calls), so that the
+two cannot drift apart. Each is compiled with numba (on first call, cached), so that the compiled ones can call one
+another.
 
 Units: forces N, torques N m, speeds m/s, engine speeds rpm, wheel speeds rad/s, heights m.
 """

@@ -13,16 +13,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjsusp.core.errors import InputError
+from mjsusp.model.iso8608 import ISO_8608_GD, ISO_8608_N0
 from mjsusp.model.road_grid import DEFAULT_SPACING, Road, grid_size
 
 ROUGH_RMS = 0.0038  # m, RMS height of the rough road's noise (calibrated: ~1.5 m/s² heave, empty, 20 m/s)
 ROUGH_CUTOFF = 1.0  # cycles/m, cutoff wavenumber of the rough road's low-pass (wavelengths ≥ 1 m)
 TAPER_LENGTH = 10.0  # m, length of the raised-cosine window that starts (and ends) noise at height 0
 CUSTOM_MIN_LENGTH = 2400.0  # m, shortest custom road (120 s at 20 m/s)
-
-#: ISO 8608 classes: geometric mean of Gd(n0), m³ (16·4^k·1e-6 for A, B, …, H).
-ISO_8608_GD: dict[str, float] = {c: 16e-6 * 4.0**k for k, c in enumerate("ABCDEFGH")}
-ISO_8608_N0 = 0.1  # cycles/m, reference spatial frequency
 ISO_BAND = (0.011, 3.0)  # cycles/m: ISO 8608's 0.011…2.83, the top raised to 3 (see iso_road)
 
 

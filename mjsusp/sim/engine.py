@@ -24,6 +24,7 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
+from mjsusp.laws.family import LawArrays
 from mjsusp.model import driving
 from mjsusp.model.driving import DriveCommand
 from mjsusp.model.mjcf import hub_rest_height
@@ -98,8 +99,9 @@ class ConstantShare(Share):
         ]  # fmt: skip
         super().__init__(first, f, buffers)
         spec = self.runs[0].spec
-        self.law = Laws([r.law for r in self.runs], [_slack_tires(r) for r in self.runs],
-                        [r.truck_model for r in self.runs], spec.speed, spec.dt).arguments()  # fmt: skip
+        self.laws = Laws([r.law for r in self.runs], [_slack_tires(r) for r in self.runs],
+                         [r.truck_model for r in self.runs], spec.speed, spec.dt)  # fmt: skip
+        self.law = self.laws.arguments()
         self.acceleration = _acceleration_columns(models[0])
         self.staging = (f.staging("sensordata"), f.staging("qacc"), f.staging("ctrl"))
         for run, model, data in zip(self.runs, models, datas):
@@ -132,6 +134,16 @@ class ConstantShare(Share):
             chunk = Chunk(start, snapshots[n, : count + 1], damping=damping[n, : count + 1] if varies else None)
             take_chunk(self.first + n, chunk, warnings)
 
+    def law_ends(self) -> list[dict | None]:
+        """What each run's law says of its state now (its family's ``end_summary``; None where it has none)."""
+        laws, dt = self.laws, self.laws.dt
+        ends = []
+        for n, run in enumerate(self.runs):
+            end_summary = run.family.end_summary
+            arrays = LawArrays(laws.law_params[n], laws.law_state[n])
+            ends.append(None if end_summary is None else end_summary(arrays, laws.law_state[n], dt))
+        return ends
+
     def energy_end(self) -> list[float]:
         """Each run's mechanical energy (MuJoCo's potential + kinetic) now, J."""
         f = self.fields
@@ -139,13 +151,14 @@ class ConstantShare(Share):
 
 
 def run_steps(
-    run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None = None
+    run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None = None, law_ends: list | None = None
 ) -> tuple[float, float]:
     """Step one constant-speed run to its end, feeding every chunk to ``recorders``.
 
-    Returns the mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J.
+    Returns the mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J; ``law_ends``, if
+    given, gets what the law says of its state at the end (:func:`run_batch`).
     """
-    return run_batch([run], [tuple(recorders)], 1, progress)[0]
+    return run_batch([run], [tuple(recorders)], 1, progress, law_ends)[0]
 
 
 def _progress(nstep: int, progress: bool | None):
@@ -162,12 +175,15 @@ def run_batch(
     recorders: list[tuple[ChunkRecorder, ...]],
     nthread: int = 0,
     progress: bool | None = None,
+    law_ends: list | None = None,
 ) -> list[tuple[float, float]]:
     """Step constant-speed runs that share road, speed, duration, timestep and mode together, in lockstep on
     ``nthread`` threads (0: all CPUs), feeding each run's chunks to its ``recorders``. Each run's records are
     bit-identical to its run alone.
 
     Returns each run's mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J.
+    ``law_ends``, if given, is extended with what each run's law says of its state at the end (its family's
+    ``end_summary``, None where it has none).
     """
     with mujoco_warnings_collected():
         shares = [ConstantShare(runs[part], part.start, CHUNK_STEPS) for part in shares_of(len(runs), nthread)]
@@ -185,6 +201,8 @@ def run_batch(
         run_in_lockstep(shares, runs[0].spec.nstep, CHUNK_STEPS, take)
         if bar is not None:
             bar.close()
+    if law_ends is not None:
+        law_ends.extend(end for share in shares for end in share.law_ends())
     return [pair for share in shares for pair in zip(share.energy_start, share.energy_end())]
 
 

@@ -140,7 +140,7 @@ class Fleet:
 
     def start(self, i: int, data: mujoco.MjData) -> None:
         """Truck ``i`` at static equilibrium over its road's start at its set speed, wheels rolling, in gear
-        (:meth:`mjsusp.sim.scalar_truck.DrivingTruck.start`); ``data`` is left forwarded at that state."""
+        (:meth:`mjsusp.model.mjcf.TruckModel.set_initial_state`); ``data`` is left forwarded at that state."""
         tm, speed = self.truck_models[i], self.commands[i].set_speed
         p, st = self.params[i], self.state[i]
         x_front, x_rear = tm.wheel_x(0.0)

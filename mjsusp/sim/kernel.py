@@ -1,10 +1,13 @@
 """The complex model's forces, compiled (numba) over a batch of trucks: one call a physics step for all of them.
 
-:class:`mjsusp.sim.scalar_truck.DrivingTruck` states the model (tires in the road's frame, slip with its implicit step,
-rolling resistance, bushings, drag, driveline and cruise control, the state-feedback law with its limits); this
-module computes the same forces for N ≥ 1 trucks at once, each truck a row of every array, so that a batch pays
-the interpreter's cost once a step rather than once a truck-step, and a single truck pays it once too. Every
-number follows the scalar code operation for operation; the two agree to rounding (docs/design.md, "Engine").
+This is the package's one statement of the complex model (tires in the road's frame, slip with its implicit step,
+rolling resistance, bushings, drag, driveline and cruise control; the law through its family's compiled step), for
+N ≥ 1 trucks at once, each truck a row of every array, so that a batch pays the interpreter's cost once a step
+rather than once a truck-step, and a single truck pays it once too. The rollout steps it (:mod:`mjsusp.sim.fleet`,
+:mod:`mjsusp.sim.lockstep`), and so does the linearisation (:mod:`mjsusp.sim.linearise`, on a one-truck fleet).
+The tests keep an independent scalar statement of the model in plain Python as an oracle (tests/scalar_truck.py),
+which this follows operation for operation; the two agree to rounding (tests/test_engine.py; docs/design.md,
+"Engine").
 
 Layout: ``params`` (N, ``NP``) holds each truck's constants at the ``P_*`` columns (axle constants at
 ``P_AXLE + AXLE_STRIDE·axle + A_*``); ``state`` (N, ``NS``) the driveline's and the filters' state at the ``S_*``
@@ -382,7 +385,7 @@ def finish(
     rows: np.ndarray,
 ) -> None:
     """Finish the step (after ``mj_step2``): the slip taken implicitly, then the row's accelerations and the
-    actuator forces MuJoCo applied (:meth:`mjsusp.sim.scalar_truck.DrivingTruck.fill_after_step`).
+    actuator forces MuJoCo applied (after its force limits; "Slip, implicitly" in :mod:`mjsusp.model.driving`).
 
     MuJoCo stepped with each wheel's slip force F0 of the step's start; the force at the step's end, linearised,
     is F0 + k·Δv_slip. The extra force δF solves (I + K·W·dt)·δF = K·(v_slip,reached − v_slip,start), held

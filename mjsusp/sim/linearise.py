@@ -1,10 +1,11 @@
 """The complex model (``mode="nonlinear"``) linearised about steady cruise: one physics step by central differences.
 
-One physics step of the complex model is MuJoCo's ``mj_step1``, the package's forces
-(:meth:`mjsusp.sim.scalar_truck.DrivingTruck.apply`: tires in the road frame, slip, rolling resistance, drag, cruise
-control, bushings, the design's law), ``mj_step2``, and the implicit slip step
-(:meth:`~mjsusp.sim.scalar_truck.DrivingTruck.fill_after_step`). :func:`linearise` differences that whole step, so the
-Python forces are inside what is differenced (``mujoco.mjd_transitionFD`` would see ``mj_step`` alone).
+One physics step of the complex model is the compiled step the rollout takes (:mod:`mjsusp.sim.kernel`, on a
+one-truck :class:`mjsusp.sim.fleet.Fleet`): MuJoCo's ``mj_step1``, the package's forces
+(:func:`~mjsusp.sim.kernel.forces`: tires in the road frame, slip, rolling resistance, drag, cruise control,
+bushings, the design's law through its family's compiled step), ``mj_step2``, and the implicit slip step
+(:func:`~mjsusp.sim.kernel.finish`). :func:`linearise` differences that whole step, so the package's forces are
+inside what is differenced (``mujoco.mjd_transitionFD`` would see ``mj_step`` alone).
 
 The state of the step
 ---------------------
@@ -16,7 +17,11 @@ The state of the step
   turn that derivative into a gain of k_d/dt; so they are states of the discrete step instead.
 
 Left out: the drive position x and the wheels' spin angles. On a flat road nothing depends on them (x only
-says where the road is read). The gear, the shift logic's low-passed demand and its timer are frozen.
+says where the road is read). The gear, the shift logic's low-passed demand and its timer are frozen (each step
+starts from the fleet's driveline state at the start, its timer set so that no shift falls in the step). The law's
+own state is zero at every step: the step applies the law's proportional part, and
+:meth:`Linearisation.closed_loop` appends a levelled law's integrators (with ξ = 0 on a flat road its integral and
+climb terms add exactly 0).
 
 The previous step's sensor readings are taken at this step's positions and the previous velocities. Only their
 velocity readings are used, and at the operating point (pitch rate, heave and suspension rates zero) the
@@ -39,11 +44,12 @@ from mjsusp.core import defaults
 from mjsusp.core.errors import InputError
 from mjsusp.laws.controller import VELOCITY_SENSORS, feedback_law, state_selection
 from mjsusp.laws.designs import ControllerDesign, load_design
-from mjsusp.model.driving import INDEX, DriveCommand
+from mjsusp.model.driving import COLUMNS, INDEX, DriveCommand
 from mjsusp.model.mjcf import TruckModel
 from mjsusp.model.road import flat_road
 from mjsusp.model.vehicle import LoadedTruck
-from mjsusp.sim.scalar_truck import DrivingTruck
+from mjsusp.sim import kernel as k
+from mjsusp.sim.fleet import Fleet
 
 POSITION_STATES = ("z_cg", "theta", "susp_defl_f", "susp_defl_r")
 VELOCITY_STATES = ("xdot", "zdot_cg", "thetadot", "susp_vel_f", "susp_vel_r", "spin_f", "spin_r")
@@ -76,12 +82,14 @@ def _joints(tm: TruckModel) -> tuple[list[int], list[int]]:
 class DrivingStep:
     """One physics step of the complex model as a function of the state of :data:`STATES`.
 
-    Build it with :func:`driving_step`; :meth:`__call__` steps a state (and optional extra active forces).
+    Build it with :func:`driving_step`; :meth:`__call__` steps a state (and optional extra active forces). The step
+    is the compiled kernel's on ``fleet`` (one truck, started on ``data``); ``driveline`` is the fleet's state of the
+    truck (``kernel.S_*``) at the start, from which every step starts.
     """
 
     truck_model: TruckModel
     design: ControllerDesign
-    truck: DrivingTruck
+    fleet: Fleet
     data: mujoco.MjData
     speed: float
     dt: float
@@ -89,6 +97,8 @@ class DrivingStep:
     velocities: list[int] = field(default_factory=list)
     x_start: float = 0.0
     start_state: np.ndarray = field(default_factory=lambda: np.zeros(len(STATES)))
+    driveline: np.ndarray = field(default_factory=lambda: np.zeros(k.NS))
+    rows: np.ndarray = field(default_factory=lambda: np.zeros((1, len(COLUMNS))))  # the step's record
 
     @property
     def n(self) -> int:
@@ -105,13 +115,16 @@ class DrivingStep:
         # the previous step's readings: this step's positions, the previous velocities
         data.qvel[self.velocities] = v_previous
         mujoco.mj_forward(model, data)
-        truck = self.truck
-        truck.previous_sensors[:] = data.sensordata
-        truck.previous_hub_velocity = [
-            (float(data.sensordata[a.hub_vx]), float(data.sensordata[a.hub_vz])) for a in truck.axles
-        ]
+        fleet, sensors, a = self.fleet, data.sensordata, self.fleet.addresses
+        fleet.previous_sensors[0] = sensors
+        st = fleet.state[0]
+        st[:] = self.driveline  # the gear (and the shift logic) as at the start
+        st[k.S_LAST_SHIFT] = 0.0  # no shift at step 0: the gear stays as it is
+        st[k.S_HUB_VX_F], st[k.S_HUB_VZ_F] = sensors[a[k.I_VEL_F]], sensors[a[k.I_VEL_F] + 2]
+        st[k.S_HUB_VX_R], st[k.S_HUB_VZ_R] = sensors[a[k.I_VEL_R]], sensors[a[k.I_VEL_R] + 2]
         theta = float(q[1])
-        truck.previous_speed = float(v_previous[0] * math.cos(theta) + v_previous[1] * math.sin(theta))
+        st[k.S_PREVIOUS_SPEED] = float(v_previous[0] * math.cos(theta) + v_previous[1] * math.sin(theta))
+        fleet.law_state[0] = 0.0  # the law's proportional part (the module's docstring)
         data.qvel[self.velocities] = v
         data.qacc_warmstart[:] = 0.0
         data.time = 0.0
@@ -120,25 +133,24 @@ class DrivingStep:
         """The state one physics step after ``state``, the active forces ``force`` (N, front and rear) added."""
         return self.advance(state, force)[0]
 
-    def advance(self, state: np.ndarray, force: np.ndarray | None = None) -> tuple[np.ndarray, list[float]]:
+    def advance(self, state: np.ndarray, force: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The state one physics step after ``state`` and the step's record row
         (:data:`mjsusp.model.driving.COLUMNS`)."""
         state = np.asarray(state, dtype=float)
         self._set(state)
-        model, data, truck, tm = self.truck_model.model, self.data, self.truck, self.truck_model
-        gear = truck.gear
-        truck.last_shift = 0  # no shift at step 0: the gear stays as it is
+        model, data, fleet, tm, rows = self.truck_model.model, self.data, self.fleet, self.truck_model, self.rows
         mujoco.mj_step1(model, data)
-        row = truck.apply(model, data, 0)
+        fleet.forces(0, data.qpos[None], data.qvel[None], data.sensordata[None], data.energy[None], data.M[None],
+                     data.ctrl[None], data.qfrc_applied[None], data.xfrc_applied[None], rows, slice(0, 1))  # fmt: skip
         if force is not None:
             data.ctrl[tm.actuator_front] += force[0]
             data.ctrl[tm.actuator_rear] += force[1]
         mujoco.mj_step2(model, data)
-        truck.fill_after_step(row, data)
-        truck.gear = gear
+        k.finish(self.dt, data.qpos[None], data.qvel[None], data.qacc[None], data.actuator_force[None], fleet.patches,
+                 fleet.response, fleet.state, fleet.addresses, rows)  # fmt: skip
         npos = len(self.positions)
         memory = state[npos : npos + len(self.velocities)]
-        return np.concatenate([data.qpos[self.positions], data.qvel[self.velocities], memory]), row
+        return np.concatenate([data.qpos[self.positions], data.qvel[self.velocities], memory]), rows[0].copy()
 
     def sensors(self, state: np.ndarray) -> np.ndarray:
         """The sensor readings at ``state``'s positions and velocities (its memory aside)."""
@@ -165,7 +177,7 @@ def driving_step(
     if not (math.isfinite(dt) and 0 < dt <= 0.01):
         raise InputError(f"dt must lie in (0, 0.01] s, got {dt!r}")
     design = design if isinstance(design, ControllerDesign) else load_design(design)
-    if design.skyhook is not None:  # driving.DrivingTruck applies the law's linear part only
+    if design.skyhook is not None:  # its dampers switch: no linear part to difference
         raise InputError(f"{design.name} is semi-active (its dampers switch with the motion): no linearisation of it")
     tm = TruckModel.build(
         truck,
@@ -178,13 +190,15 @@ def driving_step(
     )
     no_road = (np.zeros(1), np.zeros(1))
     law = feedback_law(tm, design, no_road, no_road, apply_limits=True)
-    driver = DrivingTruck(tm, law, DriveCommand(speed), dt)
+    fleet = Fleet([tm], [law], [DriveCommand(speed)], dt)
     data = mujoco.MjData(tm.model)
-    driver.start(data, speed)
+    fleet.start(0, data)
     positions, velocities = _joints(tm)
     start = np.concatenate([data.qpos[positions], data.qvel[velocities], data.qvel[velocities]])
+    x_start = float(data.qpos[tm.drive.qpos])
+    rows = np.zeros((1, fleet.row_width))
     return DrivingStep(
-        tm, design, driver, data, speed, dt, positions, velocities, float(data.qpos[tm.drive.qpos]), start
+        tm, design, fleet, data, speed, dt, positions, velocities, x_start, start, fleet.state[0].copy(), rows
     )
 
 

@@ -85,8 +85,17 @@ def simulate_prepared(run: PreparedRun, progress: bool | None = None) -> RunResu
     if run.driving:
         return simulate_driving(run, progress)
     trace, statistics, energy = TraceRecorder(trace_column_names(run)), StatisticsRecorder(), EnergyRecorder()
-    mechanical = run_steps(run, (trace, statistics, energy), progress)
-    return RunResult(run.spec, trace.trace(), summarize(run, statistics, energy, mechanical), trace.columns)
+    ends: list[dict | None] = []
+    mechanical = run_steps(run, (trace, statistics, energy), progress, ends)
+    return RunResult(run.spec, trace.trace(), _with_law_end(summarize(run, statistics, energy, mechanical), ends[0]),
+                     trace.columns)  # fmt: skip
+
+
+def _with_law_end(summary: dict, end: dict | None) -> dict:
+    """The summary with what the law says of its state at the run's end in its ``law`` (a driving LQI's
+    integrators; a family's own)."""
+    summary["law"] |= end or {}
+    return summary
 
 
 #: Complex-model runs stepped together at most. A truck-step costs about the same from 32 trucks up (2.76 us at 32,
@@ -176,10 +185,11 @@ def simulate_prepared_many(
 
 def _simulate_batch(runs: list[PreparedRun], nthread: int, progress: bool | None) -> list[RunResult]:
     recorders = [(TraceRecorder(trace_column_names(run)), StatisticsRecorder(), EnergyRecorder()) for run in runs]
-    mechanical = run_batch(runs, recorders, nthread, progress)
+    ends: list[dict | None] = []
+    mechanical = run_batch(runs, recorders, nthread, progress, ends)
     return [
-        RunResult(run.spec, trace.trace(), summarize(run, statistics, energy, mech), trace.columns)
-        for run, (trace, statistics, energy), mech in zip(runs, recorders, mechanical)
+        RunResult(run.spec, trace.trace(), _with_law_end(summarize(run, statistics, energy, mech), end), trace.columns)
+        for run, (trace, statistics, energy), mech, end in zip(runs, recorders, mechanical, ends)
     ]
 
 
@@ -190,8 +200,7 @@ def _driving_recorders(run: PreparedRun) -> tuple:
 
 def _driving_result(run: PreparedRun, recorders: tuple, integrators: dict | None = None) -> RunResult:
     trace, statistics, energy, drive = recorders
-    summary = run_summary(run, statistics, energy.ledger())
-    summary["law"] |= integrators or {}  # ξ and the time each integrator held, at the run's end
+    summary = _with_law_end(run_summary(run, statistics, energy.ledger()), integrators)
     summary["driving"] = drive.summary(run)
     law = run.law
     summary["driving"]["pitch_stability"] = pitch_stability(

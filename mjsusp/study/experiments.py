@@ -2,6 +2,7 @@
 
 The constant-speed studies are in :mod:`mjsusp.study.constant_speed`, the complex model's in
 :mod:`mjsusp.study.complex_model`, report.md's tables in :mod:`mjsusp.study.tables` (docs/design.md, section 2).
+Which experiments there are, and their settings, is :mod:`mjsusp.study.registry`'s.
 """
 
 from __future__ import annotations

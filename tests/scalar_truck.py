@@ -1,4 +1,6 @@
-"""The complex model stated on one truck in Python (:class:`DrivingTruck`), as the linearisation steps it."""
+"""The test oracle: the complex model stated on one truck in plain Python (:class:`DrivingTruck`), independent of the
+package's one statement of it, the compiled kernel (mjsusp.sim.kernel, stepped by mjsusp.sim.fleet.Fleet), which
+follows it operation for operation (tests/test_engine.py compares the two, record for record)."""
 
 from __future__ import annotations
 
@@ -25,8 +27,8 @@ from mjsusp.model.mjcf import TruckModel, hub_rest_height
 class DrivingTruck:
     """The complex model's forces on one compiled truck: call :meth:`start`, then every step :meth:`apply` after
     ``mj_step1`` and :meth:`fill_after_step` after ``mj_step2`` (which finishes the step: the implicit slip).
-    A law's integral action is the compiled loop's (:mod:`mjsusp.sim.kernel`); this applies its proportional part,
-    as the linearisation needs it (:meth:`mjsusp.sim.linearise.Linearisation.closed_loop` appends the integrators)."""
+    It applies a law's proportional part only (K, K_previous, the road gains, the power limits): a law with integral
+    action or switching dampers is the compiled loop's alone (:mod:`mjsusp.sim.kernel`)."""
 
     def __init__(self, truck_model: TruckModel, law: FeedbackLaw, command: DriveCommand, dt: float) -> None:
         self.tm, self.law, self.command, self.dt = truck_model, law, command, dt
@@ -278,7 +280,7 @@ class DrivingTruck:
         return row
 
     def implicit_slip(self, row: list[float], data: mujoco.MjData) -> None:
-        """Make the step's slip forces implicit (after ``mj_step2``; see "Slip, implicitly" in the module's docstring).
+        """Make the step's slip forces implicit (after ``mj_step2``; "Slip, implicitly" in mjsusp.model.driving).
 
         MuJoCo has stepped with each wheel's slip force F0 of the step's start. The force at the step's end,
         linearised, is F = F0 + k·(v_slip,end − v_slip,start), k = ∂F/∂v_slip; an extra force δF at the patch
