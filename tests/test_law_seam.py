@@ -149,3 +149,38 @@ def test_a_design_file_of_the_family_is_checked_by_the_family(tmp_path):
     path.write_text('approach = "half"\nweights = "ride_quality"\n\n[bang_bang]\nforce = 1.0\n', encoding="utf-8")
     with pytest.raises(InputError, match=r'a \[bang_bang\] table needs approach = "bang_bang"'):
         load_design(str(path))
+
+
+def test_a_law_batch_carries_each_trucks_law_and_one_trucks_rows_are_its_own():
+    """LawBatch stacks each truck's params and state; truck_law runs truck n's family on its sensors and the road
+    given, writing that road into its row; one_truck's rows are views of the batch's."""
+    from mjsusp.laws.batch import LawBatch, one_truck, truck_law
+    from mjsusp.sim.prepare import prepare
+
+    runs = [prepare(_spec(c, "linear", duration=0.1)) for c in ("passive", "ride_quality_half", "skyhook")]
+    batch = LawBatch([r.law for r in runs], [r.truck_model for r in runs], runs[0].spec.dt)
+    assert [f.name for f in batch.families] == ["passive", "lqr", "skyhook"] and batch.variable_damping
+    assert batch.params.shape[0] == 3 and batch.params[0, : passive.NPARAMS].tolist() == list(
+        passive.damper_params(runs[0].law, runs[0].truck_model)
+    )
+    generator = np.random.default_rng(3)
+    ns = runs[0].truck_model.model.nsensordata
+    now, before = generator.normal(size=ns), generator.normal(size=ns)
+    laws = batch.arguments()
+    out = truck_law(laws, 0, 0, 0.001, now, before, 0.01, -0.02, 0.1, 0.2)
+    assert batch.road[0, 0].tolist() == [0.01, -0.02, 0.1, 0.2] and out[0] == out[1] == 0.0
+    column = int(batch.params[0, passive.VELOCITY_F])
+    assert out[2] == passive_damper(batch.params[0, passive.K_NOW_F], batch.params[0, passive.K_BEFORE_F],
+                                    now[column], before[column])  # fmt: skip
+    lqr_out = truck_law(laws, 1, 0, 0.001, now, before, 0.0, 0.0, 0.0, 0.0)
+    law = runs[1].law  # the LQR's force is its law's product on the sensors (the road at 0: its terms alone)
+    rows = [runs[1].truck_model.actuator_front, runs[1].truck_model.actuator_rear]
+    expected = (
+        law.K[rows] @ now
+        + law.K_previous[rows] @ before
+        + law.gain[:, [2, 6]] @ (2 * [law.offset_coefficients[rows[0], 2]])
+    )
+    np.testing.assert_allclose(lqr_out[:2], np.clip(expected, -np.inf, np.inf), rtol=1e-9)
+    single = one_truck(laws, 2)
+    single[3][0, 0] = 7.0  # the state row is the batch's own
+    assert batch.state[2, 0] == 7.0 and single[1].tolist() == [batch.family[2]]

@@ -151,7 +151,7 @@ def test_anti_windup_holds_an_integrator_whose_actuator_is_at_its_limit(limit):
     if limit == "force":
         design = dataclasses.replace(design, force_limit=100.0, name="100 N")
     run, fleet, data = _one_truck(design)
-    tm, st, dt = run.truck_model, fleet.law_state[0], run.spec.dt
+    tm, st, dt = run.truck_model, fleet.law_batch.state[0], run.spec.dt
     gain = run.law.integral_gain
     assert gain[0, 0] > 0  # a sagging body (x1 < 0) makes ξ fall and −G_i·ξ lift it
     for deflection, deeper in ((-0.001, True), (0.001, False)):
@@ -166,7 +166,7 @@ def test_anti_windup_holds_an_integrator_whose_actuator_is_at_its_limit(limit):
             assert front > 100.0  # commanded beyond the force range, which MuJoCo applies
         else:
             assert front == pytest.approx(
-                design.power_limits[0] / abs(data.sensordata[int(fleet.law_params[0, lqr_law.VELOCITY_F])])
+                design.power_limits[0] / abs(data.sensordata[int(fleet.law_batch.params[0, lqr_law.VELOCITY_F])])
             )
         if deeper:  # x1 < 0: dt·x1 lowers ξ_f, −G_i·ξ_f rises: further into the upper limit
             assert st[lqr_law.XI_F] == -2.0 and st[lqr_law.HELD_F] == 1.0
@@ -191,8 +191,10 @@ def test_a_law_without_integral_action_leaves_the_integrators_alone():
     run, fleet, data = _one_truck("ride_quality_half", 0.0)
     data.qpos[run.truck_model.suspension_front.qpos] = 0.01
     _step_forces(run, fleet, data)
-    assert fleet.law_params[0, lqr_law.INTEGRAL] == 0.0 and fleet.integrators(0) is None
-    assert not fleet.law_state[0, [lqr_law.XI_F, lqr_law.XI_R, lqr_law.HELD_F, lqr_law.HELD_R, lqr_law.CLIMB]].any()
+    assert fleet.law_batch.params[0, lqr_law.INTEGRAL] == 0.0 and fleet.integrators(0) is None
+    assert not fleet.law_batch.state[
+        0, [lqr_law.XI_F, lqr_law.XI_R, lqr_law.HELD_F, lqr_law.HELD_R, lqr_law.CLIMB]
+    ].any()
 
 
 def _collect(chunks, start, rows):

@@ -20,9 +20,8 @@ from collections.abc import Sequence
 import numpy as np
 from numba import njit
 
+from mjsusp.laws.batch import LawBatch, truck_law
 from mjsusp.laws.controller import OFFSET_TIRE
-from mjsusp.laws.family import OUT_WIDTH, ROAD_WIDTH, apply_law, stacked
-from mjsusp.laws.registry import entries, family_for, index_of
 
 
 class Laws:
@@ -59,14 +58,7 @@ class Laws:
         self.speed, self.dt = float(speed), float(dt)
         tm = truck_models[0]
         self.outputs = np.array([tm.actuator_front, tm.actuator_rear, tm.damper_front, tm.damper_rear], np.int64)
-        self.entries = entries()
-        self.sizes = np.zeros(4, dtype=np.int64)
-        families = [family_for(law.approach) for law in laws]
-        self.family = np.array([index_of(family) for family in families], dtype=np.int64)
-        arrays = [family.arrays(law, tm, self.dt) for family, law, tm in zip(families, laws, truck_models)]
-        self.law_params, self.law_state = stacked(arrays)
-        self.law_road = np.zeros((len(laws), 1, ROAD_WIDTH))
-        self.law_out = np.zeros((len(laws), OUT_WIDTH))
+        self.laws = LawBatch(laws, truck_models, self.dt)
         self.slack = bool(slack[0])
         if self.slack:
             self.slack_tires = np.array([tire for tire, *_ in slack[0]], dtype=np.int64)
@@ -82,9 +74,8 @@ class Laws:
         """:func:`command`'s arguments after ``step``, ``sens`` and ``before`` and before ``ctrl`` and ``damping``."""
         return (
             self.columns, self.K, self.K_previous, self.tires, self.roads, self.rates, self.road_of, self.coefficients,
-            self.wheel, self.speed, self.dt, self.entries, self.sizes, self.family, self.law_params, self.law_state,
-            self.law_road, self.law_out, self.outputs, self.slack, self.slack_tires, self.hub_columns, self.lift,
-            self.kt, self.preload,
+            self.wheel, self.speed, self.dt, self.laws.arguments(), self.outputs, self.slack, self.slack_tires,
+            self.hub_columns, self.lift, self.kt, self.preload,
         )  # fmt: skip
 
 
@@ -111,13 +102,7 @@ def command(
     wheel: np.ndarray,
     speed: float,
     dt: float,
-    entries: np.ndarray,
-    sizes: np.ndarray,
-    family: np.ndarray,
-    law_params: np.ndarray,
-    law_state: np.ndarray,
-    law_road: np.ndarray,
-    law_out: np.ndarray,
+    laws: tuple,
     outputs: np.ndarray,
     slack: bool,
     slack_tires: np.ndarray,
@@ -145,12 +130,8 @@ def command(
             a, b, rest = coefficients[n, j, 0], coefficients[n, j, 1], coefficients[n, j, 2]
             offset = a * roads[r, step, wheel[j]] + b * rates[r, step, wheel[j]] + rest
             ctrl[n, tires[j]] = now + earlier + offset
-        road = law_road[n]
-        for side in range(2):
-            road[0, side] = roads[r, step, side]
-            road[0, 2 + side] = rates[r, step, side] / speed
-        out = law_out[n]
-        apply_law(entries[family[n]], step, dt, sens[n], before[n], road, law_params[n], law_state[n], out, sizes)
+        out = truck_law(laws, n, step, dt, sens[n], before[n], roads[r, step, 0], roads[r, step, 1],
+                        rates[r, step, 0] / speed, rates[r, step, 1] / speed)  # fmt: skip
         for i in range(4):
             ctrl[n, outputs[i]] = out[i]
         damping[n, 0] = out[4]

@@ -24,7 +24,6 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
-from mjsusp.laws.family import LawArrays
 from mjsusp.model import driving
 from mjsusp.model.driving import DriveCommand
 from mjsusp.model.mjcf import hub_rest_height
@@ -136,13 +135,7 @@ class ConstantShare(Share):
 
     def law_ends(self) -> list[dict | None]:
         """What each run's law says of its state now (its family's ``end_summary``; None where it has none)."""
-        laws, dt = self.laws, self.laws.dt
-        ends = []
-        for n, run in enumerate(self.runs):
-            end_summary = run.family.end_summary
-            arrays = LawArrays(laws.law_params[n], laws.law_state[n])
-            ends.append(None if end_summary is None else end_summary(arrays, laws.law_state[n], dt))
-        return ends
+        return [self.laws.laws.end_summary(n) for n in range(len(self.runs))]
 
     def energy_end(self) -> list[float]:
         """Each run's mechanical energy (MuJoCo's potential + kinetic) now, J."""

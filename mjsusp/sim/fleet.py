@@ -16,8 +16,8 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
-from mjsusp.laws.family import OUT_WIDTH, ROAD_WIDTH, LawArrays, stacked
-from mjsusp.laws.registry import entries, family_for, index_of
+from mjsusp.laws.batch import LawBatch
+from mjsusp.laws.family import LawArrays
 from mjsusp.model import driving
 from mjsusp.model.mjcf import TruckModel, hub_rest_height
 from mjsusp.sim import kernel as k
@@ -99,17 +99,9 @@ class Fleet:
         model = truck_models[0].model
         self.n = n = len(self.truck_models)
         self.addresses = _addresses(truck_models[0])
-        self.families = [family_for(law.approach) for law in self.laws]
+        self.law_batch = LawBatch(self.laws, self.truck_models, dt)
         #: the records' width: driving.COLUMNS, and the dampers' coefficients where a family's vary
-        varies = any(family.variable_damping for family in self.families)
-        self.row_width = k.ROW_WIDTH_SEMI_ACTIVE if varies else len(driving.COLUMNS)
-        arrays = [f.arrays(law, tm, dt) for f, law, tm in zip(self.families, self.laws, self.truck_models)]
-        self.law_params, self.law_state = stacked(arrays)
-        self.entries = entries()
-        self.sizes = np.zeros((n, 4), dtype=np.int64)  # each truck's scratch for its law's array sizes
-        self.family = np.array([index_of(family) for family in self.families], dtype=np.int64)
-        self.law_road = np.zeros((n, 1, ROAD_WIDTH))
-        self.law_out = np.zeros((n, OUT_WIDTH))
+        self.row_width = k.ROW_WIDTH_SEMI_ACTIVE if self.law_batch.variable_damping else len(driving.COLUMNS)
         self.params = np.stack(
             [_parameters(tm, c, dt, tm.model.body("chassis").pos) for tm, c in zip(self.truck_models, self.commands)]
         )
@@ -154,10 +146,8 @@ class Fleet:
         st[k.S_LAST_SHIFT] = -p[k.P_SHIFT_STEPS]
         st[k.S_SHIFT_DEMAND] = math.nan
         st[k.S_PREVIOUS_SPEED] = speed
-        family = self.families[i]
-        if family.start is not None:  # the law's own state at the start, on the road under the wheels
-            (z_front, slope_front), (z_rear, slope_rear) = k._road(p, road, x_front), k._road(p, road, x_rear)
-            family.start(self.law_arrays(i), speed, np.array([z_front, z_rear, slope_front, slope_rear]))
+        (z_front, slope_front), (z_rear, slope_rear) = k._road(p, road, x_front), k._road(p, road, x_rear)
+        self.law_batch.start(i, speed, np.array([z_front, z_rear, slope_front, slope_rear]))  # on the road under it
         mujoco.mj_forward(tm.model, data)
         a = self.addresses
         st[k.S_HUB_VX_F], st[k.S_HUB_VZ_F] = data.sensordata[a[k.I_VEL_F]], data.sensordata[a[k.I_VEL_F] + 2]
@@ -173,24 +163,19 @@ class Fleet:
 
     def law_arrays(self, i: int) -> LawArrays:
         """Truck ``i``'s law params and state (views: the kernel's updates of the state are the fleet's)."""
-        return LawArrays(self.law_params[i], self.law_state[i])
+        return self.law_batch.arrays(i)
 
     def integrators(self, i: int) -> dict[str, list[float]] | None:
         """What truck ``i``'s law says of its state now (its family's ``end_summary``): a law with integral action
         its integrators, ξ (m s, front and rear) and the time each has held at a limit (s, anti-windup); None for
         the others."""
-        family = self.families[i]
-        if family.end_summary is None:
-            return None
-        return family.end_summary(self.law_arrays(i), self.law_state[i], self.dt)
+        return self.law_batch.end_summary(i)
 
     def constants(self, select: slice) -> tuple:
         """The kernel's per-truck arrays of the trucks ``select`` (views: the kernel's updates of the state are the
         fleet's)."""
         return (
-            self.mass_rows, self.mass_cols, self.previous_sensors[select], self.entries, self.sizes[select],
-            self.family[select],
-            self.law_params[select], self.law_state[select], self.law_road[select], self.law_out[select],
+            self.mass_rows, self.mass_cols, self.previous_sensors[select], self.law_batch.arguments(select),
             self.params[select], self.maps[select], self.roads[select], self.addresses, self.state[select],
             self.patches[select], self.response[select],
         )  # fmt: skip

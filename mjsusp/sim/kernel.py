@@ -26,9 +26,9 @@ Each truck's law is its family's compiled step (:mod:`mjsusp.laws.family`), call
 truck's sensors at the step's start and the last step's, and the road under its hubs (heights and slopes): it gives
 the suspension actuators' forces and the dampers' ctrl and coefficients, which a wide row (a fleet with a family
 whose dampers vary) records at ``R_DAMPING_F``, ``R_DAMPING_R``. The kernel knows no family: the laws of a fleet
-come as the addresses of their entry points and each truck's index into them (``entries``, ``family``;
-:func:`mjsusp.laws.family.apply_law`), with each truck's
-params and state (``law_params``, ``law_state``). This module is the truck's physics only.
+come as the addresses of their entry points and each truck's index into them, with each truck's params and state
+(``laws``: :class:`mjsusp.laws.batch.LawBatch`, :func:`mjsusp.laws.batch.truck_law`). This module is the truck's
+physics only.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ import math
 import numpy as np
 from numba import njit
 
-from mjsusp.laws.family import apply_law
+from mjsusp.laws.batch import one_truck, truck_law
 from mjsusp.model import driving, force_laws
 
 # ------------------------------------------------------------------------------------------------ layouts
@@ -165,13 +165,7 @@ def forces(
     mass_rows: np.ndarray,
     mass_cols: np.ndarray,
     previous_sensors: np.ndarray,
-    entries: np.ndarray,
-    sizes: np.ndarray,
-    family: np.ndarray,
-    law_params: np.ndarray,
-    law_state: np.ndarray,
-    law_road: np.ndarray,
-    law_out: np.ndarray,
+    laws: tuple,
     params: np.ndarray,
     maps: np.ndarray,
     roads: np.ndarray,
@@ -186,9 +180,8 @@ def forces(
 ) -> None:
     """Every force of step ``step`` for each truck (after ``mj_step1``), and the step's record row.
 
-    ``previous_sensors`` (N, ns): each truck's sensors at the last step; ``entries``, ``family``, ``law_params``,
-    ``law_state``: the laws (the module's docstring), with ``law_road`` (N, 1, 4) and ``law_out`` (N, 6) their
-    road and output rows and ``sizes`` (N, 4) scratch; ``mass``
+    ``previous_sensors`` (N, ns): each truck's sensors at the last step; ``laws``: the trucks' laws
+    (:meth:`mjsusp.laws.batch.LawBatch.arguments`; the module's docstring); ``mass``
     (N, nM): MuJoCo's sparse M, whose entry k is (``mass_rows[k]``, ``mass_cols[k]``); ``maps`` (N, 3, m): the
     engine map's speeds and torques and the gear ratios; ``roads`` (N, nroad): each truck's road heights;
     ``patches`` (N, 2, nv) receives the patch rows g (the patch's velocity along t is g·qvel) and ``response``
@@ -217,11 +210,7 @@ def forces(
         # the law, on the sensors of this step and the last and the road under the hubs
         z_f, slope_f = _road(p, road, s[a[I_POS_F]])
         z_r, slope_r = _road(p, road, s[a[I_POS_R]])
-        under = law_road[n]
-        under[0, 0], under[0, 1], under[0, 2], under[0, 3] = z_f, z_r, slope_f, slope_r
-        out = law_out[n]
-        apply_law(entries[family[n]], step, dt, s, previous_sensors[n], under, law_params[n], law_state[n], out,
-                  sizes[n])  # fmt: skip
+        out = truck_law(laws, n, step, dt, s, previous_sensors[n], z_f, z_r, slope_f, slope_r)
         ctrl[n, a[I_ACTUATOR_F]], ctrl[n, a[I_ACTUATOR_R]] = out[0], out[1]
         ctrl[n, a[I_DAMPER_F]], ctrl[n, a[I_DAMPER_R]] = out[2], out[3]
         if row.shape[0] > R_DAMPING_R:
@@ -464,11 +453,9 @@ def _solve(factor: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 @njit(cache=True)
 def truck_constants(constants: tuple, n: int) -> tuple:
     """:func:`forces`' constants (``mass_rows`` … ``response``) of truck ``n`` alone: its rows of the per-truck
-    arrays, the shared ones (``mass_rows``, ``mass_cols``, ``entries``,
-    ``addresses``) as they are."""
+    arrays, the shared ones (``mass_rows``, ``mass_cols``, ``addresses``) as they are."""
     c = constants
     return (
-        c[0], c[1], c[2][n : n + 1], c[3], c[4][n : n + 1], c[5][n : n + 1], c[6][n : n + 1], c[7][n : n + 1],
-        c[8][n : n + 1], c[9][n : n + 1], c[10][n : n + 1], c[11][n : n + 1], c[12][n : n + 1], c[13],
-        c[14][n : n + 1], c[15][n : n + 1], c[16][n : n + 1],
+        c[0], c[1], c[2][n : n + 1], one_truck(c[3], n), c[4][n : n + 1], c[5][n : n + 1], c[6][n : n + 1], c[7],
+        c[8][n : n + 1], c[9][n : n + 1], c[10][n : n + 1],
     )  # fmt: skip

@@ -124,7 +124,7 @@ class DrivingStep:
         st[k.S_HUB_VX_R], st[k.S_HUB_VZ_R] = sensors[a[k.I_VEL_R]], sensors[a[k.I_VEL_R] + 2]
         theta = float(q[1])
         st[k.S_PREVIOUS_SPEED] = float(v_previous[0] * math.cos(theta) + v_previous[1] * math.sin(theta))
-        fleet.law_state[0] = 0.0  # the law's proportional part (the module's docstring)
+        fleet.law_batch.state[0] = 0.0  # the law's proportional part (the module's docstring)
         data.qvel[self.velocities] = v
         data.qacc_warmstart[:] = 0.0
         data.time = 0.0

@@ -132,7 +132,7 @@ def driving_steps(
     ``constants``: :meth:`mjsusp.sim.fleet.Fleet.constants` of these trucks."""
     for n in range(models.size):
         model, data, one = models[n], datas[n], kernel.truck_constants(constants, n)
-        addresses, state, patches, response = one[13], one[14], one[15], one[16]
+        addresses, state, patches, response = one[7], one[8], one[9], one[10]
         qpos, qvel = view(fields[n, F_QPOS], sizes[F_QPOS]), view(fields[n, F_QVEL], sizes[F_QVEL])
         qacc, sens = view(fields[n, F_QACC], sizes[F_QACC]), view(fields[n, F_SENSORS], sizes[F_SENSORS])
         energy, mass = view(fields[n, F_ENERGY], sizes[F_ENERGY]), view(fields[n, F_MASS], sizes[F_MASS])
