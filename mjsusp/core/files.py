@@ -89,3 +89,39 @@ def replace_file(temporary: Path, path: Path) -> None:
 def _naming(error: OSError, path: Path) -> OSError:
     """``error`` naming ``path`` (a failed write names no file: the command line would print ``None``)."""
     return OSError(error.errno, error.strerror or str(error), str(path))
+
+
+#: bytes: the largest vehicle or controller file read (a vehicle file with every key is about 2 kB; a map of a
+#: thousand points a few tens of kB)
+MAX_INPUT_FILE_BYTES = 1 << 20
+
+
+def read_input_bytes(path: str | Path, what: str, limit: int = MAX_INPUT_FILE_BYTES) -> bytes:
+    """The contents of the input file ``path``, which must be a regular file (through a link, the file it names) of
+    at most ``limit`` bytes: InputError naming ``what`` (``"vehicle file"``, …) and the path for a pipe, a device, a
+    socket, a folder or a larger file, read without waiting on a pipe and never past ``limit``. FileNotFoundError
+    and other OSErrors propagate for the caller's own message."""
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)  # a named pipe opens at once instead of waiting for a writer
+    try:
+        descriptor = os.open(path, flags)
+    except IsADirectoryError:
+        raise InputError(f"{what} {path} is a folder, not a file") from None
+    except ValueError as error:  # a NUL in the name
+        raise InputError(f"{what} {path!r} is not a file name ({error})") from None
+    with os.fdopen(descriptor, "rb") as stream:
+        status = os.fstat(stream.fileno())
+        if stat.S_ISDIR(status.st_mode):
+            raise InputError(f"{what} {path} is a folder, not a file")
+        if not stat.S_ISREG(status.st_mode):
+            raise InputError(f"{what} {path} is not a regular file (a device, pipe or socket)")
+        if status.st_size > limit:
+            raise InputError(f"{what} {path} is {status.st_size:,} bytes, more than the {limit:,} it may be")
+        contents = stream.read(limit + 1)
+    if len(contents) > limit:  # it grew while it was read
+        raise InputError(f"{what} {path} is more than the {limit:,} bytes it may be")
+    return contents
+
+
+def read_input_text(path: str | Path, what: str, limit: int = MAX_INPUT_FILE_BYTES, encoding: str = "utf-8") -> str:
+    """:func:`read_input_bytes` decoded (``UnicodeDecodeError`` propagates for the caller's own message)."""
+    return read_input_bytes(path, what, limit).decode(encoding)

@@ -69,6 +69,7 @@ from pathlib import Path
 from typing import Any
 
 from mjsusp.core.errors import InputError
+from mjsusp.core.files import read_input_text
 from mjsusp.core.resources import controllers_dir
 from mjsusp.laws.design_file import (  # noqa: F401 (the names scripts import from here)
     DEFAULT_DESIGN_CARGO,
@@ -113,7 +114,7 @@ def load_design(name_or_path: str | Path) -> ControllerDesign:
                 f"unknown controller {text_name!r}; shipped: {', '.join(shipped_design_names())}, or a .toml file"
             )
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(read_input_text(path, "controller file"))
     except FileNotFoundError:
         raise InputError(f"controller file not found: {path}") from None
     except OSError as error:

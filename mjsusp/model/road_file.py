@@ -11,6 +11,7 @@ import numpy as np
 
 from mjsusp.core import defaults
 from mjsusp.core.errors import InputError, shown
+from mjsusp.core.files import read_input_text
 from mjsusp.core.parse import PLAIN_NUMBER
 from mjsusp.model.road_grid import CSV_HEADER, DEFAULT_SPACING, MAX_ROAD_LENGTH, Road
 
@@ -65,7 +66,7 @@ def _read_xz(path: Path) -> tuple[np.ndarray, np.ndarray]:
                 f"road file {path} is {size / 2**20:.4g} MiB, more than a road file may be "
                 f"({MAX_ROAD_FILE_BYTES / 2**20:g} MiB: {MAX_ROAD_POINTS:,} rows)"
             )
-        text = path.read_text(encoding="utf-8-sig")
+        text = read_input_text(path, "road file", MAX_ROAD_FILE_BYTES, "utf-8-sig")
     except FileNotFoundError:
         raise InputError(f"road file {path} does not exist") from None
     except UnicodeDecodeError as error:

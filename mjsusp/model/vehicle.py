@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from mjsusp.core.errors import InputError, shown
+from mjsusp.core.files import read_input_text
 
 GRAVITY = 9.81  # m/s^2, as in Appendix A
 HORSEPOWER = 745.69987158227022  # W, mechanical horsepower
@@ -508,7 +509,7 @@ def load_vehicle(path: str | Path | None = None) -> Vehicle:
         return Vehicle()
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_input_text(path, "vehicle file")
     except FileNotFoundError:
         raise InputError(f"vehicle file not found: {path}") from None
     except OSError as error:

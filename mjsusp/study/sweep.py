@@ -33,7 +33,9 @@ import numpy as np
 from mjsusp import __version__
 from mjsusp.core.defaults import MAX_SWEEP_RUNS
 from mjsusp.core.errors import InputError
+from mjsusp.core.files import read_input_bytes
 from mjsusp.model.road import Road
+from mjsusp.model.road_file import MAX_ROAD_FILE_BYTES
 from mjsusp.sim.rollout import (
     PreparedRun,
     RunResult,
@@ -128,7 +130,7 @@ def _road_identity(road: str | Road) -> Any:
         }
     if road.lower().endswith(".csv"):
         try:
-            contents = Path(road).read_bytes()
+            contents = read_input_bytes(road, "road file", MAX_ROAD_FILE_BYTES)
         except OSError as error:
             raise InputError(f"road file {road} cannot be read ({error.strerror or error})") from None
         return {"file": road, "sha256": hashlib.sha256(contents).hexdigest()}
