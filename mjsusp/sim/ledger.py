@@ -1,9 +1,15 @@
 """The two energy ledgers, integrated at every physics step (not from the trace's rows), J.
 
 Each force F_k held over step k works on the velocity it acts on at the step's middle, v_mid = (v_k + v_{k+1})/2,
-and each ledger reports the error of its balance as a fraction of the energy dissipated:
+and each ledger reports the error of its balance as a fraction of the run's energy scale, the largest of the energy
+dissipated, the energy supplied, the change of the energy stored and 1 J (a scale that cannot vanish: on a flat
+road at constant speed nothing is dissipated, ~1e-25 J, and a fraction of that means nothing):
 
-    balance_residual = (ΔE_stored − (W_supplied − W_dissipated)) / W_dissipated
+    balance_residual = (ΔE_stored − (W_supplied − W_dissipated)) / max(W_dissipated, |W_supplied|, |ΔE_stored|, 1 J)
+
+:func:`checked` holds each ledger to its promises at the run's
+end: every loss ≥ 0 (to rounding, ``LOSS_TOLERANCE`` of the scale) and the residual within ``RESIDUAL_BOUND``; the
+summary says whether it holds (``ledger_holds``) and, if not, why (``ledger_violations``).
 
 Constant speed (``linear``, ``limited``: :class:`EnergyRecorder`, :func:`constant_speed_ledger`). Nothing acts
 along x; the road supplies energy from outside (its work on the tires by the trapezoid rule), the actuators from
@@ -65,6 +71,14 @@ DRIVING_LOSSES = (
     "tire_damper_f",
     "tire_damper_r",
 )
+#: J: the smallest energy scale of a ledger's residual (the module's docstring)
+ENERGY_FLOOR = 1.0
+#: The largest |balance_residual| a ledger promises. Measured at 1 ms: the complex model closes to ~1e-4 on the
+#: shipped roads, the constant-speed modes to 1e-3…8e-3 on the random roads (the tire damper's and the road's work
+#: on a rough road are second-order in dt); a sharp edge the point contact cannot follow breaks it.
+RESIDUAL_BOUND = 1e-2
+#: A loss below −LOSS_TOLERANCE × the energy scale is negative dissipation, not rounding.
+LOSS_TOLERANCE = 1e-9
 #: The actuators' supply over both actuators (J; outside the balance): the energy it gives less what it gets back,
 #: and what it gets back (the module's docstring).
 SUPPLY = ("actuator_drawn", "actuator_regenerated")
@@ -145,7 +159,8 @@ def constant_speed_ledger(energy: EnergyRecorder, mechanical: tuple[float, float
     dissipated = work["damper_f"] + work["damper_r"] + work["tire_damper_f"] + work["tire_damper_r"]
     stored = (mechanical[1] - mechanical[0]) + (energy.tire_energy_end - (energy.tire_energy_start or 0.0))
     supplied = work["road_f"] + work["road_r"] + work["actuator_f"] + work["actuator_r"]
-    residual = (stored - (supplied - dissipated)) / dissipated if dissipated > 0 else 0.0
+    scale = energy_scale(dissipated, supplied, stored)
+    residual = (stored - (supplied - dissipated)) / scale
     ledger = dict(work)
     ledger.update(
         mechanical_start=mechanical[0],
@@ -153,11 +168,12 @@ def constant_speed_ledger(energy: EnergyRecorder, mechanical: tuple[float, float
         tire_spring_start=energy.tire_energy_start,
         tire_spring_end=energy.tire_energy_end,
         dissipated=dissipated,
+        energy_scale=scale,
         balance_residual=residual,
     )
     dampers = work["damper_f"] + work["damper_r"]
     ledger.update(supply_ledger(energy.actuator, tuple(energy.positive), tuple(energy.negative), dampers))
-    return ledger
+    return checked(ledger, CONSTANT_SPEED_LOSSES)
 
 
 def driving_step_work(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
@@ -283,7 +299,8 @@ class DrivingEnergyRecorder:
         start, end = self.stored_start or {}, self.stored_end
         stored_change = sum(end[name] - start[name] for name in end)
         supplied = work["engine"] + work["actuator_f"] + work["actuator_r"]
-        residual = (stored_change - (supplied - dissipated)) / dissipated if dissipated > 0 else 0.0
+        scale = energy_scale(dissipated, supplied, stored_change)
+        residual = (stored_change - (supplied - dissipated)) / scale
         ledger: dict[str, Any] = dict(work)
         ledger.update({f"{name}_start": value for name, value in start.items()})
         ledger.update({f"{name}_end": value for name, value in end.items()})
@@ -297,8 +314,38 @@ class DrivingEnergyRecorder:
             supplied=supplied,
             stored_change=stored_change,
             dissipated=dissipated,
+            energy_scale=scale,
             balance_residual=residual,
         )
         ledger.update(self.supply)
         ledger["damper_recoverable"] = float(self.actuator.regenerated(work["damper_f"] + work["damper_r"]))
-        return ledger
+        return checked(ledger, self.LOSSES)
+
+
+#: The losses of a constant-speed run's ledger (J, ≥ 0)
+CONSTANT_SPEED_LOSSES = ("damper_f", "damper_r", "tire_damper_f", "tire_damper_r")
+
+
+def energy_scale(dissipated: float, supplied: float, stored_change: float) -> float:
+    """The energy a ledger's residual is a fraction of, J: the largest of the energy dissipated, |supplied|,
+    |stored change| and ``ENERGY_FLOOR`` (the module's docstring)."""
+    return max(dissipated, abs(supplied), abs(stored_change), ENERGY_FLOOR)
+
+
+def checked(ledger: dict[str, Any], losses: tuple[str, ...]) -> dict[str, Any]:
+    """``ledger`` with what it promises checked: ``ledger_holds`` (every loss ≥ 0 to rounding and
+    |``balance_residual``| ≤ ``RESIDUAL_BOUND``) and ``ledger_violations``, one sentence each broken promise."""
+    scale = ledger["energy_scale"]
+    violations = [
+        f"{name} is {ledger[name]:.6g} J: a loss below 0 (negative dissipation)"
+        for name in losses
+        if not ledger[name] >= -LOSS_TOLERANCE * scale
+    ]
+    residual = ledger["balance_residual"]
+    if not abs(residual) <= RESIDUAL_BOUND:
+        violations.append(
+            f"the energy balance does not close: residual {residual:.3g} of {scale:.6g} J (bound {RESIDUAL_BOUND:g})"
+        )
+    ledger["ledger_holds"] = not violations
+    ledger["ledger_violations"] = violations
+    return ledger
