@@ -19,15 +19,17 @@ linearised about the truck as the complex model drives it, its CG ``cg_above_hub
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import control as ct
 import numpy as np
 
 from mjsusp.core import defaults
 from mjsusp.core.errors import InputError, is_finite_number
 from mjsusp.design import errata
 from mjsusp.model.vehicle import GRAVITY, AxleParameters, LoadedTruck
+
+if TYPE_CHECKING:
+    import control as ct
 
 Variant = Literal["physical", "thesis"]
 Axle = Literal["front", "rear"]
@@ -178,6 +180,8 @@ def quarter_car(
     c_matrix = np.vstack([np.eye(4), a_matrix[1]])
     d_matrix = np.zeros((5, 2))
     d_matrix[4, 0] = b_matrix[1, 0]
+    import control as ct  # on first use: python-control's import takes ~1 s (scipy.signal, matplotlib)
+
     system = ct.ss(
         a_matrix,
         np.hstack([b_matrix, l_matrix]),
@@ -249,6 +253,8 @@ def half_car(
     c_matrix = np.vstack([np.eye(8), heave_c, pitch_c, heave_c + a * pitch_c, heave_c - b * pitch_c])
     d_controls = np.vstack([np.zeros((8, 2)), heave_d, pitch_d, heave_d + a * pitch_d, heave_d - b * pitch_d])
     d_matrix = np.hstack([d_controls, np.zeros((12, 2))])
+    import control as ct  # on first use: python-control's import takes ~1 s (scipy.signal, matplotlib)
+
     system = ct.ss(
         a_matrix,
         np.hstack([b_matrix, l_matrix]),

@@ -14,7 +14,6 @@ import math
 import warnings
 from dataclasses import dataclass
 
-import control as ct
 import numpy as np
 
 from mjsusp.core import defaults
@@ -184,6 +183,8 @@ def _lqr_gain(
         raise InputError(f"design {label} is not stabilizable: mode {mode:.4g} 1/s cannot be controlled")
     c_matrix, d_matrix = cost
     Q, N, R = c_matrix.T @ c_matrix, c_matrix.T @ d_matrix, d_matrix.T @ d_matrix
+    import control as ct  # on first use: python-control's import takes ~1 s (scipy.signal, matplotlib)
+
     try:
         gain, riccati, poles = ct.lqr(A, B, Q, R, N)
     except (ValueError, np.linalg.LinAlgError, ct.ControlArgument) as error:
@@ -253,6 +254,8 @@ def integral_model(model: LinearModel) -> LinearModel:
     c_matrix = np.block([[np.asarray(system.C), np.zeros((system.noutputs, k))], [np.zeros((k, n)), np.eye(k)]])
     d_matrix = np.vstack([np.asarray(system.D), np.zeros((k, system.ninputs))])
     names = [f"integral_{system.state_labels[i]}" for i in deflections]
+    import control as ct
+
     augmented = ct.ss(
         a_matrix,
         b_matrix,

@@ -65,7 +65,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import scipy.signal
 
 from mjsusp.model.road_file import (  # noqa: F401 (the road files' names stay importable from here)
     MAX_ROAD_FILE_BYTES,
@@ -142,5 +141,7 @@ def welch_psd(road: Road, nperseg: int = 4096) -> tuple[np.ndarray, np.ndarray]:
     psd : numpy.ndarray
         One-sided PSD, m³ (m² per cycle/m).
     """
+    import scipy.signal  # on first use: its import takes ~1.5 s
+
     n, psd = scipy.signal.welch(road.z, fs=1.0 / road.spacing, nperseg=min(nperseg, road.z.size))
     return n, psd

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import functools
 import io
 import json
 import platform
 from dataclasses import dataclass
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -78,16 +80,19 @@ class RunResult:
 
 
 def versions() -> dict[str, str]:
-    """Versions of the package and of what it runs on."""
-    import control
-    import scipy
+    """Versions of the package and of what it runs on (python-control's and scipy's from their installed metadata:
+    importing python-control for its version took ~1 s of a short run)."""
+    return dict(_versions())
 
+
+@functools.lru_cache(maxsize=1)
+def _versions() -> dict[str, str]:
     return {
         "mjsusp": __version__,
         "mujoco": mujoco.__version__,
         "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "control": control.__version__,
+        "scipy": metadata.version("scipy"),
+        "control": metadata.version("control"),
         "python": platform.python_version(),
     }
 

@@ -1,0 +1,37 @@
+"""A user's first second: a short run of a design with no gains to compute imports neither python-control nor
+matplotlib nor dm_control (the package records their versions from their installed metadata)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from importlib import metadata
+
+import pytest
+
+from mjsusp.sim.output import versions
+
+
+@pytest.mark.parametrize("mode", ["limited", "nonlinear"])
+def test_a_short_passive_run_loads_no_python_control_matplotlib_or_dm_control(tmp_path, mode):
+    probe = (
+        "import sys; from mjsusp.app.cli import main\n"
+        f"code = main(['simulate', '--controller', 'passive', '--cargo', '0', '--road', 'flat', '--mode', '{mode}',"
+        f" '--duration', '0.01', '--out', r'{tmp_path / 'run'}'])\n"
+        "heavy = sorted(m for m in ('control', 'matplotlib', 'dm_control') if m in sys.modules)\n"
+        "print('HEAVY', code, heavy, file=sys.stderr)"
+    )
+    result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=300)
+    assert "HEAVY 0 []" in result.stderr, result.stderr
+    assert (tmp_path / "run" / "summary.json").is_file()
+
+
+def test_the_versions_a_summary_records_are_the_installed_ones():
+    import control
+    import scipy
+
+    recorded = versions()
+    assert recorded["control"] == control.__version__ == metadata.version("control")
+    assert recorded["scipy"] == scipy.__version__
+    recorded["control"] = "changed"  # each summary gets its own copy
+    assert versions()["control"] == control.__version__
