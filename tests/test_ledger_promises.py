@@ -65,3 +65,18 @@ def test_a_pothole_the_point_contact_cannot_follow_is_flagged(tmp_path):
     ]
     assert not energy["ledger_holds"] and abs(energy["balance_residual"]) > RESIDUAL_BOUND
     assert energy["ledger_violations"][-1].startswith("the energy balance does not close")
+
+
+def test_simulate_warns_in_one_line_where_the_ledger_does_not_hold(cli, tmp_path):
+    x = np.arange(0.0, 800.0, 0.05)
+    road = tmp_path / "pothole.csv"
+    road.write_text("x,z\n" + "\n".join(f"{a:.2f},{-0.3 if 300.0 < a < 300.5 else 0.0:.3f}" for a in x),
+                    encoding="utf-8")  # fmt: skip
+    args = ["--cargo", "0", "--road", str(road), "--mode", "limited", "--duration", "17", "--out", str(tmp_path / "r")]
+    result = cli("simulate", "--controller", "passive", *args)
+    assert result.returncode == 0
+    warned = [line for line in result.stderr.splitlines() if "energy ledger does not hold" in line]
+    assert len(warned) == 1 and "residual" in warned[0]
+    flat = cli("simulate", "--controller", "passive", "--cargo", "0", "--road", "flat", "--duration", "1", "--mode",
+               "limited", "--out", str(tmp_path / "flat"))  # fmt: skip
+    assert flat.returncode == 0 and "ledger" not in flat.stderr

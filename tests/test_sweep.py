@@ -116,7 +116,7 @@ def test_cli_sweep_and_bad_input(cli, tmp_path):
         "--out",
         str(tmp_path / "t"),
     )
-    assert bad.returncode == 2 and "scheduler" in bad.stderr
+    assert bad.returncode == 2 and bad.stderr == "mjsusp: no dask scheduler answered at tcp://127.0.0.1:9 within 5 s\n"
 
 
 def test_batches_are_even_within_their_bounds_and_hold_every_run_once():

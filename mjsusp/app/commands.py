@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from mjsusp.core.errors import InputError, UsageError
-from mjsusp.model.vehicle import load_vehicle
+from mjsusp.model.vehicle import ActuatorParameters, load_vehicle
 
 if TYPE_CHECKING:
     from mjsusp.sim.rollout import RunSpec
@@ -98,7 +98,8 @@ def run_spec(args: argparse.Namespace) -> RunSpec:
 
 
 def simulate(args: argparse.Namespace) -> int:
-    """``mjsusp simulate``: one rollout into ``--out`` (trace.csv, summary.json) and its figures in one line."""
+    """``mjsusp simulate``: one rollout into ``--out`` (trace.csv, summary.json) and its figures, a line a group: ride,
+    energy, the actuators and their supply (:func:`actuator_line`), and the drive (``nonlinear``)."""
     from mjsusp.sim import rollout
 
     spec = run_spec(args)
@@ -110,17 +111,20 @@ def simulate(args: argparse.Namespace) -> int:
     print(
         f"{result.summary['controller']} {spec.mode}, cargo {spec.cargo:g} kg, {result.summary['road']}: "
         f"comfort (Wk RMS at the cab) {result.summary['comfort']:.4g} m/s^2, RMS heave acceleration "
-        f"{rms['zddot_cg']:.4g} m/s^2, RMS pitch acceleration {rms['thetaddot']:.4g} rad/s^2; "
-        f"damper work {energy['damper_f'] + energy['damper_r']:.6g} J, actuator work "
-        f"{energy['actuator_f'] + energy['actuator_r']:.6g} J (drawn from the supply "
-        f"{energy.get('actuator_drawn', 0.0):.6g} J), balance residual {energy['balance_residual']:.2e}"
+        f"{rms['zddot_cg']:.4g} m/s^2, RMS pitch acceleration {rms['thetaddot']:.4g} rad/s^2"
     )
+    print(
+        f"energy: dampers dissipated {_joules(energy['damper_f'] + energy['damper_r'])}, balance residual "
+        f"{energy['balance_residual']:.2e}"
+    )
+    print(actuator_line(energy, spec.vehicle.actuator))
     if "driving" in result.summary:
         drive = result.summary["driving"]
         print(
             f"speed {drive['speed_start']:.4g} -> {drive['speed_end']:.4g} m/s (min {drive['speed_min']:.4g}) over "
-            f"{drive['distance']:.5g} m; engine work {energy['engine']:.6g} J, drag {energy['drag']:.6g} J, rolling "
-            f"{energy['rolling_f'] + energy['rolling_r']:.6g} J, slip {energy['slip_f'] + energy['slip_r']:.6g} J"
+            f"{drive['distance']:.5g} m; engine work {_joules(energy['engine'])}, drag {_joules(energy['drag'])}, "
+            f"rolling {_joules(energy['rolling_f'] + energy['rolling_r'])}, slip "
+            f"{_joules(energy['slip_f'] + energy['slip_r'])}"
         )
         stability = drive["pitch_stability"]
         if not stability["stable"]:
@@ -131,8 +135,37 @@ def simulate(args: argparse.Namespace) -> int:
                 "the bushings and force limits catch it",
                 file=sys.stderr,
             )
+    for violation in energy.get("ledger_violations", ()):  # the ledger did not keep a promise (summary.json says)
+        print(f"mjsusp: warning: the energy ledger does not hold: {violation}", file=sys.stderr)
     print(f"wrote {Path(args.out) / 'trace.csv'} and {Path(args.out) / 'summary.json'}")
     return 0
+
+
+def _joules(value: float) -> str:
+    """An energy as the summary lines print it: whole joules with thousands separated, or 4 digits below 1 kJ."""
+    return f"{value:,.0f} J" if abs(value) >= 1000.0 else f"{value:.4g} J"
+
+
+def actuator_line(energy: dict, actuator: ActuatorParameters) -> str:
+    """``simulate``'s line on the actuators' energy (summary.json's ``energy``; docs/design.md section 9.3): the work
+    they did on the truck (positive work, ``actuator_positive_f + _r``), the work they took from it (absorbed:
+    positive less net), the net work (``actuator_f + _r``); what the supply gave for the positive work (it over the
+    motoring efficiency), what it got back of the absorbed (``actuator_regenerated``) and the difference, drawn
+    (``actuator_drawn``). Each step counts on its own, so that drawn exceeds the net work wherever the actuators
+    give and take back."""
+    positive = energy.get("actuator_positive_f", 0.0) + energy.get("actuator_positive_r", 0.0)
+    net = energy["actuator_f"] + energy["actuator_r"]
+    absorbed = max(positive - net, 0.0)
+    if positive == 0.0 and net == 0.0:
+        return "actuators: no work done or absorbed, nothing drawn from the supply"
+    given = positive / actuator.motoring_efficiency
+    return (
+        f"actuators: positive work {_joules(positive)} done on the truck, {_joules(absorbed)} absorbed from it, "
+        f"net {_joules(net)}; the supply (motoring efficiency {actuator.motoring_efficiency:g}, regenerating "
+        f"{actuator.regenerating_efficiency:g}) gave {_joules(given)} for the positive work and got "
+        f"{_joules(energy.get('actuator_regenerated', 0.0))} back of the absorbed: drawn "
+        f"{_joules(energy.get('actuator_drawn', 0.0))}"
+    )
 
 
 def _check_writable_dir(path: str) -> None:
@@ -167,9 +200,14 @@ def mjcf(args: argparse.Namespace) -> int:
 
 
 def _split(text: str, kind: Callable[[str], object], what: str) -> list:
-    items = [item.strip() for item in text.split(",") if item.strip()]
-    if not items:
+    """The comma-separated values of option ``--what``, each read by ``kind``; InputError naming the option for none
+    at all, an empty item (two commas, a comma at an end: never dropped silently) or one that is not a ``kind``."""
+    items = [item.strip() for item in text.split(",")]
+    if not any(items):
         raise InputError(f"--{what} needs at least one value")
+    for index, item in enumerate(items, 1):
+        if not item:
+            raise InputError(f"--{what} {text!r}: item {index} of {len(items)} is empty (a comma too many?)")
     for item in items:
         if kind is not str and "_" in item:  # int() and float() would read '1_0' as 10
             raise InputError(f"--{what} {item!r} is not a number")

@@ -222,7 +222,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--log-rate", type=_positive, default=defaults.LOG_RATE, help=f"Hz (default {defaults.LOG_RATE:g})"
     )
     _add_vehicle(sweep)
-    sweep.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler, e.g. tcp://host:8786")
+    sweep.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a dask.distributed scheduler, e.g. tcp://host:8786; checked before any run: it must answer as one "
+        "within 5 s (mjsusp.study.sweep.CONNECT_TIMEOUT)",
+    )
     sweep.add_argument("--out", metavar="DIR", required=True)
     sweep.set_defaults(run=commands.sweep)
 

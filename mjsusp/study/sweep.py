@@ -4,8 +4,15 @@ Every finished run is stored as ``DIR/runs/<key>.json`` (written atomically), it
 configuration (controller design and its weights, cargo, road and seed, speed, duration, mode, timestep, log
 rate, engine commands, vehicle, package version). A sweep that is started again computes only the runs it does
 not find there, and ``DIR/results.csv`` (one row a run, in the grid's order) is written anew from the stored
-runs. A run file that cannot be read back (cut short by a crash or a full disk) is named in a warning, set aside
-as ``<key>.json.bad`` and run again. Every run's values are checked before the first one runs.
+runs; a sweep that finds runs stored says so (``resumed: N of M runs already done``, a progress line). A run file
+that cannot be read back (cut short by a crash or a full disk) is named in a warning, set aside as
+``<key>.json.bad`` and run again. Every run's values, every file the sweep will write (``results.csv``, the run
+files) and the scheduler (reached and asked who it is, within ``CONNECT_TIMEOUT``) are checked before the first run.
+
+``results.csv`` ends with ``comfort`` (the summary's, Wk RMS at the cab, m/s²) and ``pitch_stability`` (whether the
+design holds the truck up in pitch with its CG above the hubs: ``driving.pitch_stability.stable`` of a complex-model
+run; empty at constant speed, whose truck has its hubs at the pitch axis's height, so that no weight overturns it);
+a design that cannot is named in one warning on stderr, with the cargos of its runs that could not.
 
 Runs are stepped in batches, in lockstep on every core (:func:`mjsusp.sim.rollout.simulate_many`); a run's result does
 not depend on the batch it shares, so the local path and the dask path (which sends the same batches to the
@@ -22,6 +29,7 @@ import itertools
 import json
 import math
 import os
+import struct
 import sys
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -33,7 +41,7 @@ import numpy as np
 from mjsusp import __version__
 from mjsusp.core.defaults import MAX_SWEEP_RUNS
 from mjsusp.core.errors import InputError
-from mjsusp.core.files import read_input_bytes
+from mjsusp.core.files import output_file, read_input_bytes
 from mjsusp.model.road import Road
 from mjsusp.model.road_file import MAX_ROAD_FILE_BYTES
 from mjsusp.sim.rollout import (
@@ -54,6 +62,9 @@ BATCH_STEPS = 5_000_000  # physics steps a batch holds, runs × steps: a constan
 # (its road inputs and control offsets), so a batch holds no more than one run of rollout.MAX_STEPS (~0.75 GB);
 # the thesis's 180 s runs at 1 ms go 25 to a batch
 IDENTITY_COLUMNS = ("controller", "cargo", "road", "speed", "seed", "duration", "mode", "dt")
+#: The last columns of ``results.csv``, after every other (added later: the columns before them keep their order).
+TRAILING_COLUMNS = ("comfort", "pitch_stability")
+CONNECT_TIMEOUT = 5.0  # s: to reach a dask scheduler and hear it answer as one (connection, handshake, identity)
 
 
 def grid(
@@ -154,7 +165,26 @@ def record(result: RunResult) -> dict[str, Any]:
     if design.weights is not None:  # the design's own cost, J at the run's end (eqs 5-14/6-28)
         index = performance_index(result, design.approach, design.weights, truck)
         row["performance_index"] = float((index["total"] if isinstance(index, dict) else index)[-1])
+    row |= trailing_columns(result.summary)
     return {"key": run_key(spec), "configuration": configuration(spec), "summary": result.summary, "row": row}
+
+
+def trailing_columns(summary: dict[str, Any]) -> dict[str, Any]:
+    """The last columns of a run's row (``TRAILING_COLUMNS``): ``comfort``, the summary's (ISO 2631-1 Wk RMS at the
+    cab, m/s²), and ``pitch_stability``, whether the design holds the truck up in pitch with its CG above the hubs:
+    ``driving.pitch_stability.stable`` of a complex-model run, None (an empty cell) at constant speed, where the
+    hubs are at the pitch axis's height (no overturning weight: docs/design.md section 10.4)."""
+    stability = (summary.get("driving") or {}).get("pitch_stability")
+    return {
+        "comfort": summary.get("comfort"),
+        "pitch_stability": None if stability is None else bool(stability["stable"]),
+    }
+
+
+def results_row(entry: dict[str, Any]) -> dict[str, Any]:
+    """A stored run's row of ``results.csv`` (a run stored before the trailing columns were kept gets them from its
+    summary)."""
+    return entry["row"] | trailing_columns(entry["summary"])
 
 
 def flat_row(summary: dict[str, Any]) -> dict[str, Any]:
@@ -249,7 +279,12 @@ class Store:
     def __init__(self, folder: str | Path, warn: Callable[[str], None] | None = None) -> None:
         self.folder = Path(folder)
         self.runs = self.folder / "runs"
-        self.runs.mkdir(parents=True, exist_ok=True)
+        try:
+            self.runs.mkdir(parents=True, exist_ok=True)
+        except FileExistsError:
+            raise InputError(f"the sweep's runs folder {self.runs} is not a folder (a file stands there)") from None
+        except OSError as error:  # e.g. a file where one of the folders above it should be
+            raise InputError(f"the sweep's runs folder {self.runs} cannot be made ({error.strerror})") from None
         self._warn = warn or _warn
 
     def path(self, key: str) -> Path:
@@ -324,6 +359,13 @@ def run_sweep(
 ) -> list[dict[str, Any]]:
     """Run the grid (only the runs not stored yet) and write ``results.csv``; return the rows in grid order.
 
+    Before any run: every run's values (:func:`check_specs`), every file the sweep will write
+    (:func:`mjsusp.core.files.output_file`: ``results.csv`` and each run's file, never a folder, a device or a
+    dangling link) and the scheduler (:func:`connect`) are checked, each an InputError naming what is wrong. A
+    sweep that finds runs stored logs ``resumed: N of M runs already done`` (with the progress lines: not when
+    ``progress`` is False or progress is quiet). Each design that cannot hold the truck up in pitch in some run
+    (``pitch_stability`` False) is named in one warning on stderr.
+
     Parameters
     ----------
     scheduler : str, optional
@@ -333,58 +375,189 @@ def run_sweep(
         Called with each record as it is stored (after the run's batch finishes).
     """
     check_specs(specs)  # every bad value named before anything runs
-    store = Store(out)
-    keys = [run_key(spec) for spec in specs]
-    stored: dict[str, dict[str, Any]] = {}
-    for key in dict.fromkeys(keys):
-        entry = store.load(key)  # an unreadable run file is set aside here, and its run done again
-        if entry is not None:
-            stored[key] = entry
-    todo = list({key: spec for spec, key in zip(specs, keys) if key not in stored}.values())  # a run named twice
-    work = batches(todo)
-    from mjsusp.core.progress import bar as progress_bar
-
-    bar = progress_bar(len(specs), "sweep", unit="run", initial=len(specs) - len(todo), enabled=progress)
-
-    def keep(entries: list[dict[str, Any]]) -> None:
-        for entry in entries:
-            stored[entry["key"]] = store.put(entry)
-            if on_run is not None:
-                on_run(entry)
-        bar.update(len(entries))
-
+    results = output_file(Path(out) / "results.csv", "results file")
+    client = connect(scheduler) if scheduler is not None else None
     try:
-        if scheduler is None:
-            _run_here(work, keep)
-        else:
-            _run_on_cluster(work, scheduler, keep)
+        store = Store(out)
+        keys = [run_key(spec) for spec in specs]
+        stored: dict[str, dict[str, Any]] = {}
+        for key in dict.fromkeys(keys):
+            entry = store.load(key)  # an unreadable run file is set aside here, and its run done again
+            if entry is not None:
+                stored[key] = entry
+        missing = {key: spec for spec, key in zip(specs, keys) if key not in stored}  # a run named twice runs once
+        for key in missing:
+            output_file(store.path(key), "run file")  # e.g. a dangling link: refused before any run
+        todo = list(missing.values())
+        runs = len(set(keys))
+        from mjsusp.core import progress as progress_lines
+
+        if stored and progress is not False:
+            progress_lines.log(f"resumed: {len(stored)} of {runs} runs already done")
+        work = batches(todo)
+        bar = progress_lines.bar(runs, "sweep", unit="run", initial=len(stored), enabled=progress)
+
+        def keep(entries: list[dict[str, Any]]) -> None:
+            for entry in entries:
+                stored[entry["key"]] = store.put(entry)
+                if on_run is not None:
+                    on_run(entry)
+            bar.update(len(entries))
+
+        try:
+            if client is None:
+                _run_here(work, keep)
+            else:
+                _run_on_cluster(work, client, keep)
+        finally:
+            bar.close()
     finally:
-        bar.close()
-    rows = [stored[key]["row"] for key in keys]
-    write_results(rows, Path(out) / "results.csv")
+        if client is not None:
+            client.close()
+    rows = [results_row(stored[key]) for key in keys]
+    write_results(rows, results, last=TRAILING_COLUMNS)
+    _warn_pitch_unstable(rows)
     return rows
 
 
-def _run_on_cluster(work: list[list[RunSpec]], scheduler: str, keep: Callable[[list[dict[str, Any]]], None]) -> None:
+def _warn_pitch_unstable(rows: Sequence[dict[str, Any]], warn: Callable[[str], None] | None = None) -> None:
+    """One warning a design whose runs include one that cannot hold the truck up in pitch, with those cargos."""
+    unstable: dict[str, list[float]] = {}
+    for row in rows:
+        if row.get("pitch_stability") is False:
+            cargos = unstable.setdefault(str(row["controller"]), [])
+            if row["cargo"] not in cargos:
+                cargos.append(row["cargo"])
+    for controller, cargos in unstable.items():
+        shown = ", ".join(f"{float(cargo):g}" for cargo in sorted(cargos)[:8]) + (", …" if len(cargos) > 8 else "")
+        (warn or _warn)(
+            f"mjsusp: warning: {controller} cannot hold the truck up in pitch with its CG above the hubs at cargo "
+            f"{shown} kg (pitch_stability False in results.csv): there the bushings and force limits catch it"
+        )
+
+
+#: What reaching a dask scheduler raises when nothing answers or something else does: OSError (refused, reset,
+#: timed out, distributed's CommClosedError), TimeoutError (no answer in time), ValueError (an address it cannot
+#: read, a scheme it does not know; frames it cannot unpack), TypeError (TLS without a certificate, ucx missing;
+#: an answer of the wrong kind), KeyError (a handshake without dask's keys), MemoryError (a frame length read from
+#: garbage, e.g. 3.07 EiB), struct.error (fewer bytes than a frame header), EOFError (a frame cut short).
+SCHEDULER_ERRORS = (OSError, TimeoutError, ValueError, TypeError, KeyError, MemoryError, struct.error, EOFError)
+
+
+def connect(scheduler: str, timeout: float | None = None) -> Any:
+    """A ``distributed.Client`` of the dask scheduler at ``scheduler``, asked who it is first.
+
+    Within ``timeout`` s (default ``CONNECT_TIMEOUT``) the scheduler must take the connection, answer dask's
+    handshake and say it is a scheduler (its ``identity``); the question is asked on an event loop of its own in a
+    helper thread, so that it is bounded whatever answers (a server that accepts and stays silent included) and
+    whatever loop the caller runs. InputError naming the address, in one line, for an address that is not one, for
+    nothing answering in time, for something that is not a dask scheduler (a worker, another server), and for a
+    client that then cannot be made.
+    """
+    timeout = CONNECT_TIMEOUT if timeout is None else float(timeout)
     try:
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError:  # pragma: no cover - dask is a dependency
         raise InputError("--scheduler needs dask.distributed: pip install 'dask[distributed]'") from None
+    scheme = _scheduler_scheme(scheduler)
+    if scheme != "inproc":  # an in-process scheduler (LocalCluster(processes=False)) answers on the caller's loop
+        identity = _ask_identity(scheduler, timeout)
+        if not isinstance(identity, dict):
+            raise InputError(
+                f"{scheduler} did not answer as a dask scheduler (its identity is a {type(identity).__name__})"
+            )
+        if identity.get("type") in ("Worker", "Nanny"):
+            raise InputError(
+                f"{scheduler} is a dask {str(identity['type']).lower()}, not the scheduler: give its address"
+            )
     try:
-        client = Client(scheduler, timeout=20)
-    except (OSError, TimeoutError) as error:
-        raise InputError(f"cannot reach the dask scheduler at {scheduler}: {error}") from None
-    with client:
-        futures = client.map(run_batch, work, pure=False)
-        for future in as_completed(futures):
-            keep(future.result())
+        return Client(scheduler, timeout=timeout)
+    except SCHEDULER_ERRORS as error:
+        raise InputError(_scheduler_problem(scheduler, error, timeout)) from None
 
 
-def write_results(rows: list[dict[str, Any]], path: Path) -> None:
-    """``results.csv``: one row a run (the union of the rows' columns), written atomically."""
+def _scheduler_scheme(scheduler: str) -> str:
+    """The scheme of a dask address; InputError for what is not one (no port, an unknown scheme, a port beyond
+    65535)."""
+    from distributed.comm.addressing import get_address_host_port, parse_address
+    from distributed.comm.registry import get_backend
+
+    example = "expected e.g. tcp://HOST:8786"
+    if not isinstance(scheduler, str) or not scheduler.strip():
+        raise InputError(f"the dask scheduler's address is empty ({scheduler!r}): {example}")
+    try:
+        scheme, _ = parse_address(scheduler)
+        get_backend(scheme)
+        if scheme != "inproc":
+            _, port = get_address_host_port(scheduler)
+            if not 0 < int(port) < 65536:
+                raise ValueError(f"port {port} is not one of 1 to 65535")
+    except (ValueError, TypeError) as error:
+        raise InputError(f"{scheduler!r} is not a dask scheduler's address ({_first_line(error)}): {example}") from None
+    return scheme
+
+
+def _ask_identity(scheduler: str, timeout: float) -> Any:
+    """What the server at ``scheduler`` answers to dask's handshake and ``identity``, within ``timeout`` s."""
+    import asyncio
+
+    from distributed.comm import connect as open_comm
+    from distributed.security import Security
+
+    async def ask() -> Any:
+        comm = await open_comm(scheduler, timeout=timeout, **Security().get_connection_args("client"))
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    def bounded() -> Any:
+        return asyncio.run(asyncio.wait_for(ask(), timeout))
+
+    with ThreadPoolExecutor(1) as helper:
+        try:
+            return helper.submit(bounded).result()
+        except SCHEDULER_ERRORS as error:
+            raise InputError(_scheduler_problem(scheduler, error, timeout)) from None
+
+
+def _scheduler_problem(scheduler: str, error: BaseException, timeout: float) -> str:
+    """One line: why ``scheduler`` cannot be used."""
+    from distributed.comm.core import CommClosedError
+
+    text = _first_line(error)
+    if isinstance(error, TimeoutError) or text.startswith("Timed out trying to connect"):
+        return f"no dask scheduler answered at {scheduler} within {timeout:g} s"
+    if isinstance(error, (MemoryError, struct.error, EOFError, ValueError)):  # frames unpacked from garbage
+        return f"{scheduler} answered, but not as a dask scheduler (what it sent is not dask's protocol)"
+    if isinstance(error, CommClosedError):
+        return f"{scheduler} closed the connection without answering as a dask scheduler"
+    return f"{scheduler} did not answer as a dask scheduler ({type(error).__name__}: {text})"
+
+
+def _first_line(error: BaseException, limit: int = 160) -> str:
+    lines = str(error).strip().splitlines()
+    text = lines[0] if lines else type(error).__name__
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def _run_on_cluster(work: list[list[RunSpec]], client: Any, keep: Callable[[list[dict[str, Any]]], None]) -> None:
+    """The batches on the workers of ``client`` (:func:`connect`), each batch's records kept as it finishes."""
+    from distributed import as_completed
+
+    futures = client.map(run_batch, work, pure=False)
+    for future in as_completed(futures):
+        keep(future.result())
+
+
+def write_results(rows: list[dict[str, Any]], path: Path, last: Sequence[str] = ()) -> None:
+    """``results.csv``: one row a run (the union of the rows' columns, in the order they first come; the columns
+    ``last`` names after every other), written atomically."""
     columns: list[str] = []
     for row in rows:
         columns += [name for name in row if name not in columns]
+    columns = [name for name in columns if name not in last] + [name for name in last if name in columns]
     text = io.StringIO()
     writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
