@@ -35,3 +35,17 @@ def test_the_versions_a_summary_records_are_the_installed_ones():
     assert recorded["scipy"] == scipy.__version__
     recorded["control"] = "changed"  # each summary gets its own copy
     assert versions()["control"] == control.__version__
+
+
+def test_the_readme_lists_every_command():
+    """README's command list names every subcommand of ``mjsusp`` (a newcomer reads it before --help)."""
+    import argparse
+    import re
+    from pathlib import Path
+
+    from mjsusp.app.cli import build_parser
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    listed = set(re.findall(r"^mjsusp ([a-z]+)", readme, flags=re.M))
+    (commands,) = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    assert set(commands.choices) <= listed, sorted(set(commands.choices) - listed)
