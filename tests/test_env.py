@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from mjsusp import env as truck_env
+from mjsusp.core.errors import InputError
 from mjsusp.laws.designs import load_design
 from mjsusp.model.mjcf import hub_rest_height
 
@@ -225,3 +226,86 @@ def test_options_and_flat_observation():
     time_step = environment.reset()
     assert physics.drive_speed() == 15.0
     assert time_step.observation["observations"].shape == (8 + 2 + len(truck_env.PREVIEW_DISTANCES),)
+
+
+# --------------------------------------------------------------------------------------------- bad input, actions
+
+
+@pytest.fixture(scope="module")
+def brief_environment():
+    return truck_env.load("ride_quality", seed=0, episode_length=0.02)
+
+
+@pytest.mark.parametrize("seed", [2**32, 2**70, np.uint64(2**63)], ids=repr)
+def test_a_seed_beyond_numpys_randomstate_is_one_input_error(seed):
+    with pytest.raises(InputError, match=rf"^seed {int(seed)} is too large: at most 4294967295 \(2\*\*32 - 1"):
+        truck_env.load("ride_quality", seed=seed)
+
+
+def test_the_largest_seed_and_a_numpy_seed_are_taken():
+    largest = truck_env.load("ride_quality", seed=truck_env.MAX_SEED, episode_length=0.02)
+    assert largest.physics.truck_model.road.seed == 2**32 - 1
+    numpy, python = (truck_env.load("ride_quality", seed=s, episode_length=0.02) for s in (np.int64(7), 7))
+    assert np.array_equal(numpy.physics.truck_model.road_z, python.physics.truck_model.road_z)
+    for bad in (True, -1, 1.0, "7"):
+        with pytest.raises(InputError, match="^seed must be a non-negative integer or None, got"):
+            truck_env.load("ride_quality", seed=bad)
+
+
+@pytest.mark.parametrize(
+    "action, applied",
+    [([1e30, -1e30], [70000.0, -70000.0]), ([np.inf, -np.inf], [70000.0, -70000.0]),
+     ([70000.5, -80000], [70000.0, -70000.0]), ((10**30, -(10**30)), [70000.0, -70000.0]),
+     (np.array([3, -5], dtype=np.int16), [3.0, -5.0]), ([1234.5, -69999.75], [1234.5, -69999.75])],
+    ids=repr,
+)  # fmt: skip
+def test_an_action_is_clipped_to_the_force_range_and_that_force_is_applied(brief_environment, action, applied):
+    environment = brief_environment
+    environment.reset()
+    environment.step(action)  # 1e30 once raised PhysicsError (MuJoCo's bad-ctrl warning)
+    physics, tm = environment.physics, environment.physics.truck_model
+    assert physics.suspension_forces().tolist() == applied  # the actuators' force sensors, exactly
+    assert physics.data.ctrl[[tm.actuator_front, tm.actuator_rear]].tolist() == applied
+    assert np.all(np.isfinite(physics.half_car_state()))
+
+
+def test_the_physics_clips_a_force_to_its_actuators_range(brief_environment):
+    physics = brief_environment.physics
+    physics.set_suspension_forces([5e12, -np.inf])
+    tm = physics.truck_model
+    assert physics.data.ctrl[[tm.actuator_front, tm.actuator_rear]].tolist() == [70000.0, -70000.0]
+    with pytest.raises(InputError, match="NaN"):
+        physics.set_suspension_forces([np.nan, 0.0])
+
+
+@pytest.mark.parametrize(
+    "action, named",
+    [([1.0], r"got shape \(1,\)"), (np.zeros(3), r"got shape \(3,\)"), (np.zeros((2, 1)), r"got shape \(2, 1\)"),
+     (np.zeros((1, 2)), r"got shape \(1, 2\)"), (5.0, r"got shape \(\)"), ([], r"got shape \(0,\)"),
+     (np.array([1 + 1j, 2.0]), "got dtype complex128"), ([True, False], "got dtype bool"),
+     (["1", "2"], "got dtype <U1"), ([None, 1.0], "got dtype object"), ([1.0, [2.0, 3.0]], "got list"),
+     ([np.nan, 0.0], r"not be NaN .* got \[nan, 0.0\]"), (np.array([0.0, np.nan]), "not be NaN")],
+    ids=repr,
+)  # fmt: skip
+def test_an_action_of_another_shape_or_dtype_or_with_nan_is_one_input_error(brief_environment, action, named):
+    environment = brief_environment
+    environment.reset()
+    with pytest.raises(InputError, match=rf"^action must .*{named}") as error:
+        environment.step(action)
+    assert "\n" not in str(error.value)
+    assert environment.step(np.zeros(2)).mid()  # the environment steps on after a refused action
+
+
+def test_options_take_numpy_numbers_as_the_python_numbers_they_are():
+    environment = truck_env.load(
+        "ride_quality", cargo=np.int64(9000), speed=np.float32(20.0), episode_length=np.float64(0.02),
+        tire_liftoff=np.True_,
+    )  # fmt: skip
+    assert environment.physics.truck.cargo_mass == 9000.0
+    environment.reset()
+    assert environment.physics.drive_speed() == 20.0
+    for option, value, named in (("cargo", True, "cargo must be a number ≥ 0, got True"),
+                                 ("speed", np.float64("nan"), "speed must be a positive number, got nan"),
+                                 ("tire_liftoff", 1, "tire_liftoff must be true or false, got 1")):  # fmt: skip
+        with pytest.raises(InputError, match=f"^{named}$"):
+            truck_env.load("ride_quality", **{option: value})

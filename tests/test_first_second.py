@@ -49,3 +49,31 @@ def test_the_readme_lists_every_command():
     listed = set(re.findall(r"^mjsusp ([a-z]+)", readme, flags=re.M))
     (commands,) = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
     assert set(commands.choices) <= listed, sorted(set(commands.choices) - listed)
+
+
+def test_the_engine_says_when_it_compiles_its_loop_and_how_long_it_took(tmp_path, monkeypatch, capsys):
+    """A loop neither in this process nor in numba's cache is compiled by its first call: the engine says so before
+    and gives the time once the first chunk is in; a loop already loaded says nothing."""
+    import importlib
+
+    from mjsusp.core import progress
+    from mjsusp.sim import engine
+
+    module = tmp_path / "fresh_loop_for_the_test.py"  # its cache goes beside it, in a fresh __pycache__
+    module.write_text("from numba import njit\n\n@njit(cache=True)\ndef loop(x):\n    return x + 1\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    fresh = importlib.import_module("fresh_loop_for_the_test").loop
+    assert engine._needs_compiling(fresh)
+    progress.configure(quiet=False)
+    capsys.readouterr()
+    note = engine._Progress(fresh, 10, None)
+    assert fresh(1) == 2
+    note.update(5)
+    note.update(5)
+    note.close()
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0].startswith("compiling the engine's loop") and lines[1].startswith("compiled in ")
+    assert len(lines) == 2 and not engine._needs_compiling(fresh)  # loaded now: no note the next time
+    assert (
+        engine._Progress(fresh, 10, None).compiling is False and engine._Progress(fresh, 10, False).compiling is False
+    )

@@ -228,7 +228,7 @@ def test_initial_state_is_set_exactly(cargo):
     names = ("susp_defl_f", "thetadot", "tire_defl_f", "zdot_uf", "susp_defl_r", "zdot_cg", "tire_defl_r", "zdot_ur")
     measured = [first[TRACE_COLUMNS.index(n)] for n in names]
     np.testing.assert_allclose(measured, x0, rtol=1e-9, atol=1e-12)
-    with pytest.raises(ValueError, match="initial state"):
+    with pytest.raises(ValueError, match="initial_state must be None or 8 finite numbers.*got 7 values"):
         prepare(dataclasses.replace(spec, initial_state=(0.0,) * 7))
 
 

@@ -37,9 +37,12 @@ are otherwise those of the step before).
 
 Action
 ------
-Front and rear active suspension force, N, within ±``FORCE_LIMIT`` (70 kN, the thesis's actuator code; MuJoCo's
-``forcerange`` clips anything beyond), positive pushing the body up and the axle down. The tire actuators are not
-part of the action: the physics sets them from the road.
+Front and rear active suspension force, N, within ±``FORCE_LIMIT`` (70 kN, the thesis's actuator code), positive
+pushing the body up and the axle down: 2 real numbers (a list, a tuple or an array of shape (2,)); a force beyond
+the limit (±inf included) is clipped to it before MuJoCo sees it (:func:`suspension_action`; the actuators'
+``forcerange`` is the same), so that the force applied is ±``FORCE_LIMIT``. Any other shape, a complex, bool or
+text action, and NaN are refused (InputError naming the shape, dtype or value). The tire actuators are not part of
+the action: the physics sets them from the road.
 
 Time
 ----
@@ -75,6 +78,7 @@ from __future__ import annotations
 
 import collections
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -102,10 +106,12 @@ from mjsusp.model.mjcf import ACTUATOR_FORCE_LIMIT, TruckModel
 from mjsusp.model.road import Road, make_road
 from mjsusp.model.vehicle import LoadedTruck, Vehicle, load_vehicle
 from mjsusp.sim.rollout import MAX_DT, MAX_SPEED, MAX_STEPS, MIN_DT, ROAD_MARGIN
+from mjsusp.sim.spec import brief, described, plain_number
 
 __all__ = [
     "ACTUATORS", "CONTROL_TIMESTEP", "DEFAULT_EPISODE_LENGTH", "FORCE_LIMIT", "PHYSICS_TIMESTEP", "PREVIEW_DISTANCES",
-    "REWARD_MARGIN", "REWARD_VALUE_AT_MARGIN", "TASKS", "EnvOptions", "SuspensionTask", "TruckPhysics", "load",
+    "MAX_SEED", "REWARD_MARGIN", "REWARD_VALUE_AT_MARGIN", "TASKS", "EnvOptions", "SuspensionTask", "TruckPhysics",
+    "load", "suspension_action",
 ]  # fmt: skip
 TASKS: tuple[str, ...] = ("ride_quality", "road_holding")
 PHYSICS_TIMESTEP = 0.001  # s
@@ -119,7 +125,40 @@ PREVIEW_DISTANCES: tuple[float, ...] = tuple(0.5 * k for k in range(1, 21))  # m
 REWARD_MARGIN: dict[str, float] = {"ride_quality": 3.0, "road_holding": 3.0}
 REWARD_VALUE_AT_MARGIN = 0.1
 ACTUATORS = ("actuator_front", "actuator_rear")
+MAX_SEED = 2**32 - 1  # the largest seed numpy's RandomState (the task's ``random``) takes
 _TIME_TOLERANCE = 1e-9
+
+
+def suspension_action(action: Any, limit: float) -> np.ndarray:
+    """``action`` as the front and rear suspension force, N (float64, shape (2,)), each clipped to ±``limit``.
+
+    Raises
+    ------
+    InputError
+        Naming the shape of an action that is not 2 numbers, the dtype of one that is not real (complex, bool,
+        text), or the value of one with a NaN.
+    """
+    try:
+        array = np.asarray(action)
+    except (ValueError, TypeError):  # a ragged nesting
+        raise InputError(
+            f"action must be 2 numbers (front and rear suspension force, N), got {described(action)}"
+        ) from None
+    if array.shape != (len(ACTUATORS),):
+        raise InputError(f"action must be 2 numbers (front and rear suspension force, N), got shape {array.shape}")
+    if array.dtype == object and all(
+        isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) for v in array
+    ):  # Python ints beyond int64
+        array = array.astype(np.float64)
+    if array.dtype.kind not in "iuf":
+        raise InputError(
+            f"action must be real numbers (front and rear suspension force, N), got dtype {array.dtype}: "
+            f"{brief(action)}"
+        )
+    forces = array.astype(np.float64)
+    if np.isnan(forces).any():
+        raise InputError(f"action must not be NaN (front and rear suspension force, N), got {forces.tolist()}")
+    return np.clip(forces, -limit, limit)
 
 
 class TruckPhysics(mujoco.Physics):
@@ -206,10 +245,14 @@ class TruckPhysics(mujoco.Physics):
             (z_rear[2] - z_rear[0]) / dt,
         )
 
-    def set_suspension_forces(self, forces: np.ndarray) -> None:
-        """Command the front and rear active suspension forces, N (MuJoCo clips them to the force range)."""
+    def set_suspension_forces(self, forces: Any) -> None:
+        """Command the front and rear active suspension forces, N, each clipped to the actuators' force range
+        (:func:`suspension_action`: InputError for anything but 2 real numbers, NaN included)."""
         tm = self._truck_model
-        self.data.ctrl[[tm.actuator_front, tm.actuator_rear]] = forces
+        actuators = [tm.actuator_front, tm.actuator_rear]
+        limited = self.model.actuator_forcelimited[actuators].astype(bool)
+        low, high = np.where(limited[:, None], self.model.actuator_forcerange[actuators], [-np.inf, np.inf]).T
+        self.data.ctrl[actuators] = np.clip(suspension_action(forces, np.inf), low, high)  # ctrl is force: gear 1
 
     # ---------------------------------------------------------------------------------- named quantities
 
@@ -345,9 +388,10 @@ class SuspensionTask(base.Task):
         bound = np.full(len(ACTUATORS), self._force_limit)
         return specs.BoundedArray((len(ACTUATORS),), np.float64, -bound, bound, name="\t".join(ACTUATORS))
 
-    def before_step(self, action: np.ndarray, physics: TruckPhysics) -> None:
-        """Command the suspension forces (the tire inputs are the physics' own)."""
-        physics.set_suspension_forces(np.asarray(action, dtype=float))
+    def before_step(self, action: Any, physics: TruckPhysics) -> None:
+        """Command the suspension forces, each clipped to ±the force limit (:func:`suspension_action`; the tire
+        inputs are the physics' own)."""
+        physics.set_suspension_forces(suspension_action(action, self._force_limit))
 
     def get_observation(self, physics: TruckPhysics) -> collections.OrderedDict[str, np.ndarray]:
         """``state`` (8), ``accelerations`` (2) and ``road_preview`` (see the module's docstring)."""
@@ -415,6 +459,14 @@ class EnvOptions:
     reward_margin: float | None = None
     environment_kwargs: Mapping[str, Any] | None = None
 
+    def __post_init__(self) -> None:
+        """Numbers of numpy's become the Python numbers they are (``np.float64``, ``np.int64``), and numpy's bool
+        a bool; nothing is refused here (:meth:`check` does that)."""
+        for name in ("cargo", "speed", "episode_length", "control_timestep", "physics_timestep", "reward_margin"):
+            object.__setattr__(self, name, plain_number(getattr(self, name)))
+        if isinstance(self.tire_liftoff, np.bool_):
+            object.__setattr__(self, "tire_liftoff", bool(self.tire_liftoff))
+
     @classmethod
     def from_kwargs(cls, kwargs: Mapping[str, Any]) -> EnvOptions:
         """Options from :func:`load`'s keyword arguments; ValueError naming an unknown one."""
@@ -435,7 +487,7 @@ class EnvOptions:
             number_ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
             if not number_ok or value < 0 or (value == 0 and name != "cargo"):
                 kind = "a number ≥ 0" if name == "cargo" else "a positive number"
-                raise InputError(f"{name} must be {kind}, got {value!r}")
+                raise InputError(f"{name} must be {kind}, got {brief(value)}")
         if self.physics_timestep > MAX_DT:
             raise InputError(f"physics_timestep {self.physics_timestep:g} s is too large (at most {MAX_DT:g} s)")
         if self.physics_timestep < MIN_DT:
@@ -460,14 +512,14 @@ class EnvOptions:
                 f"({self.control_timestep:g} s)"
             )
         if not isinstance(self.tire_liftoff, bool):
-            raise InputError(f"tire_liftoff must be true or false, got {self.tire_liftoff!r}")
+            raise InputError(f"tire_liftoff must be true or false, got {brief(self.tire_liftoff)}")
         if not isinstance(self.road, (str, Path, Road)):
-            raise InputError(f"road must be a road name, a .csv path or a Road, got {self.road!r}")
+            raise InputError(f"road must be a road name, a .csv path or a Road, got {described(self.road)}")
         if self.vehicle is not None and not isinstance(self.vehicle, (Vehicle, str, Path)):
-            raise InputError(f"vehicle must be a Vehicle or a vehicle TOML path, got {self.vehicle!r}")
+            raise InputError(f"vehicle must be a Vehicle or a vehicle TOML path, got {described(self.vehicle)}")
         if self.environment_kwargs is not None:
             if not isinstance(self.environment_kwargs, Mapping):
-                raise InputError(f"environment_kwargs must be a dict, got {self.environment_kwargs!r}")
+                raise InputError(f"environment_kwargs must be a dict, got {described(self.environment_kwargs)}")
             for name in ("time_limit", "control_timestep", "n_sub_steps"):
                 if name in self.environment_kwargs:
                     option = "episode_length" if name == "time_limit" else "control_timestep"
@@ -505,8 +557,8 @@ def load(task_name: str, seed: int | None = None, **kwargs: Any) -> control.Envi
     task_name : str
         One of ``TASKS``: ``ride_quality`` or ``road_holding``.
     seed : int or None
-        Seed of the road and of the task's ``random``; ``None`` means 0 for the road (as everywhere in the
-        package).
+        Seed of the road and of the task's ``random``, 0 … ``MAX_SEED`` (2**32 − 1, what numpy's RandomState
+        takes; a numpy integer too); ``None`` means 0 for the road (as everywhere in the package).
     **kwargs
         :class:`EnvOptions`: ``cargo`` (kg, 0), ``road`` ("rough"), ``speed`` (m/s, 20), ``episode_length`` (s, 10),
         ``control_timestep`` (s, 0.002), ``physics_timestep`` (s, 0.001), ``tire_liftoff`` (True), ``vehicle``,
@@ -514,13 +566,18 @@ def load(task_name: str, seed: int | None = None, **kwargs: Any) -> control.Envi
 
     Raises
     ------
-    ValueError
+    InputError
         An unknown task (the message lists the tasks), an unknown option, or a bad value (named).
     """
-    if task_name not in TASKS:
-        raise InputError(f"unknown task {task_name!r}; tasks: {', '.join(TASKS)}")
+    if not isinstance(task_name, str) or task_name not in TASKS:
+        raise InputError(f"unknown task {brief(task_name)}; tasks: {', '.join(TASKS)}")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
-        raise InputError(f"seed must be a non-negative integer or None, got {seed!r}")
+        raise InputError(f"seed must be a non-negative integer or None, got {brief(seed)}")
+    if seed is not None and seed > MAX_SEED:
+        raise InputError(
+            f"seed {int(seed)} is too large: at most {MAX_SEED} (2**32 - 1, what numpy's RandomState takes)"
+        )
+    seed = None if seed is None else int(seed)
     options = EnvOptions.from_kwargs(kwargs)
     truck = options.make_vehicle().loaded(options.cargo)
     road = options.make_road(truck.wheelbase, seed)

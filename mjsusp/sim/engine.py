@@ -19,6 +19,8 @@ semi-active law's damper coefficient of every step goes beside its snapshot (``C
 
 from __future__ import annotations
 
+import os
+import time
 from collections.abc import Sequence
 
 import mujoco
@@ -32,7 +34,7 @@ from mjsusp.sim.checks import check_chunk, check_driving_chunk, mujoco_warnings_
 from mjsusp.sim.constant_kernel import Laws
 from mjsusp.sim.fleet import Fleet, step_fleet
 from mjsusp.sim.ledger import add_cumulative_work
-from mjsusp.sim.lockstep import Share, constant_steps, run_in_lockstep, shares_of
+from mjsusp.sim.lockstep import Share, constant_steps, driving_steps, run_in_lockstep, shares_of
 from mjsusp.sim.native import DataFields, step_functions
 from mjsusp.sim.prepare import PreparedRun
 from mjsusp.sim.recorders import Chunk, ChunkRecorder, driving_columns, snapshot_columns
@@ -154,6 +156,46 @@ def run_steps(
     return run_batch([run], [tuple(recorders)], 1, progress, law_ends)[0]
 
 
+class _Progress:
+    """A batch's progress: a note while the engine's compiled loop is compiled (once after an install, tens of
+    seconds; numba keeps it in its cache), its time once the first chunk is in, and the bar of the steps from
+    then on (so that the compilation does not skew its estimate of the time left)."""
+
+    def __init__(self, loop, nstep: int, progress: bool | None) -> None:
+        self.nstep, self.progress, self.bar = nstep, progress, None
+        self.started = time.perf_counter()
+        self.compiling = progress is not False and _needs_compiling(loop)
+        if self.compiling:
+            from mjsusp.core.progress import log
+
+            log("compiling the engine's loop for this machine (once after an install; numba keeps it in its cache)")
+
+    def update(self, steps: int) -> None:
+        """``steps`` more steps of the batch done."""
+        if self.compiling:
+            from mjsusp.core.progress import log
+
+            log(f"compiled in {time.perf_counter() - self.started:.1f} s")
+            self.compiling = False
+        if self.bar is None:
+            self.bar = _progress(self.nstep, self.progress) or False
+        if self.bar:
+            self.bar.update(steps)
+
+    def close(self) -> None:
+        if self.bar:
+            self.bar.close()
+
+
+def _needs_compiling(loop) -> bool:
+    """Whether the compiled ``loop`` (a numba dispatcher with ``cache=True``) is neither in this process nor in
+    numba's cache: its first call compiles it."""
+    if loop.overloads:
+        return False
+    index = getattr(getattr(getattr(loop, "_cache", None), "_cache_file", None), "_index_path", None)
+    return index is None or not os.path.exists(index)
+
+
 def _progress(nstep: int, progress: bool | None):
     """The bar of a run's (or a batch's) steps, labelled with the section running it (mjsusp.core.progress)."""
     if progress is False or (progress is None and nstep < PROGRESS_STEPS):
@@ -180,7 +222,7 @@ def run_batch(
     """
     with mujoco_warnings_collected():
         shares = [ConstantShare(runs[part], part.start, CHUNK_STEPS) for part in shares_of(len(runs), nthread)]
-        bar = _progress(runs[0].spec.nstep * len(runs), progress)
+        bar = _Progress(constant_steps, runs[0].spec.nstep * len(runs), progress)
 
         def take(i: int, chunk: Chunk, warnings: int) -> None:
             run = runs[i]
@@ -188,12 +230,10 @@ def run_batch(
             chunk.columns = snapshot_columns(run, chunk)
             for recorder in recorders[i]:
                 recorder.record(run, chunk)
-            if bar is not None:
-                bar.update(chunk.size - 1)
+            bar.update(chunk.size - 1)
 
         run_in_lockstep(shares, runs[0].spec.nstep, CHUNK_STEPS, take)
-        if bar is not None:
-            bar.close()
+        bar.close()
     if law_ends is not None:
         law_ends.extend(end for share in shares for end in share.law_ends())
     return [pair for share in shares for pair in zip(share.energy_start, share.energy_end())]
@@ -255,16 +295,14 @@ def run_driving_batch(
                   runs[0].spec.dt)  # fmt: skip
     datas = fleet.started()
     nstep = runs[0].spec.nstep
-    bar = _progress(nstep * len(runs), progress)
+    bar = _Progress(driving_steps, nstep * len(runs), progress)
     totals: list[dict[str, float]] = [{} for _ in runs]
 
     def take(i: int, start: int, rows: np.ndarray, warnings: int) -> None:
         _record_driving(runs[i], _driving_chunk(runs[i], start, rows), warnings, totals[i], recorders[i])
-        if bar is not None:
-            bar.update(rows.shape[0] - 1)
+        bar.update(rows.shape[0] - 1)
 
     with mujoco_warnings_collected():
         step_fleet(fleet, datas, nstep, CHUNK_STEPS, nthread, take)
-    if bar is not None:
-        bar.close()
+    bar.close()
     return [fleet.integrators(i) for i in range(len(runs))]

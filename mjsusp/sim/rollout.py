@@ -30,11 +30,15 @@ summary key with its unit and sign and derives both energy ledgers (:mod:`mjsusp
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
 
 from mjsusp import sim
 from mjsusp.core.errors import InputError, SimulationDiverged
 from mjsusp.design.pitch_stability import pitch_stability
+from mjsusp.laws.registry import FAMILIES
 from mjsusp.model.road import Road
 from mjsusp.sim import *  # noqa: F403 (the simulation's public names, which scripts import from here)
 from mjsusp.sim.checks import envelope_violations, raise_first
@@ -42,8 +46,15 @@ from mjsusp.sim.engine import _progress, _slack_tires, run_batch, run_driving_ba
 from mjsusp.sim.ledger import DrivingEnergyRecorder, EnergyRecorder
 from mjsusp.sim.output import RunResult, run_summary, summarize
 from mjsusp.sim.prepare import PreparedRun, prepare
-from mjsusp.sim.recorders import DrivingSummaryRecorder, StatisticsRecorder, TraceRecorder, trace_column_names
-from mjsusp.sim.spec import RunSpec
+from mjsusp.sim.recorders import (
+    DRIVING_TRACE_COLUMNS,
+    TRACE_COLUMNS,
+    DrivingSummaryRecorder,
+    StatisticsRecorder,
+    TraceRecorder,
+    trace_column_names,
+)
+from mjsusp.sim.spec import RunSpec, described
 
 # the names scripts imported from here before the simulation became mjsusp.sim, under their old names too
 _envelope_violations, _raise_first = envelope_violations, raise_first
@@ -57,13 +68,20 @@ __all__ = [
     "_raise_first",
     "_simulate_batch",
     "_slack_tires",
+    "MAX_BATCH_RUNS",
+    "MAX_BATCH_STEPS",
+    "MAX_DRIVING_BATCH",
+    "MAX_RESULTS_BYTES",
+    "RESULT_OVERHEAD_BYTES",
     "raise_first",
+    "result_bytes",
     "simulate",
     "simulate_driving",
     "simulate_many",
     "simulate_prepared",
     "simulate_prepared_many",
     "even_batches",
+    "run_batches",
 ]
 
 
@@ -72,16 +90,21 @@ def simulate(spec: RunSpec, progress: bool | None = None) -> RunResult:
 
     Raises
     ------
-    ValueError
-        For a bad spec (named in the message).
+    InputError
+        For a bad spec (named in the message), or anything but a RunSpec.
     SimulationDiverged
         With the time and the quantity that blew up.
     """
+    if not isinstance(spec, RunSpec):
+        hint = " (a prepared run: simulate_prepared)" if isinstance(spec, PreparedRun) else ""
+        raise InputError(f"simulate takes a RunSpec, got {described(spec)}{hint}")
     return simulate_prepared(prepare(spec), progress)
 
 
 def simulate_prepared(run: PreparedRun, progress: bool | None = None) -> RunResult:
     """Run a prepared run of any mode (:func:`mjsusp.sim.prepare.prepare`) and return its trace and summary."""
+    if not isinstance(run, PreparedRun):
+        raise InputError(f"simulate_prepared takes a PreparedRun (mjsusp.sim.prepare.prepare), got {described(run)}")
     if run.driving:
         return simulate_driving(run, progress)
     trace, statistics, energy = TraceRecorder(trace_column_names(run)), StatisticsRecorder(), EnergyRecorder()
@@ -101,6 +124,21 @@ def _with_law_end(summary: dict, end: dict | None) -> dict:
 #: Complex-model runs stepped together at most. A truck-step costs about the same from 32 trucks up (2.76 us at 32,
 #: 2.70 at 128 on 2 threads, 4 s runs: README's Speed), while each run holds two chunk buffers of ~3 MB.
 MAX_DRIVING_BATCH = 32
+#: Constant-speed runs stepped together at most, and the physics steps (runs × steps) such a batch holds, as the
+#: sweep batches them (:mod:`mjsusp.study.sweep`): a constant-speed run keeps ~150 B a step (its road inputs and
+#: control offsets) and ~1.7 MB besides (its MjData, recorders and chunk buffers: 200 runs of 1 s held 0.36 GB above
+#: the interpreter), so a batch holds at most ~0.75 GB of per-step arrays and ~0.1 GB besides.
+MAX_BATCH_RUNS = 64
+MAX_BATCH_STEPS = 5_000_000
+#: Bytes the results of one :func:`simulate_many` may hold (every trace is returned, so they are all held at its
+#: end): 4 GB, a sixth of the 24 GiB machine the run bounds are sized for (mjsusp.core.defaults), so that the
+#: results, the batch in flight (≤ ~1 GB) and the caller's own work on the results fit beside each other. It is 920
+#: constant-speed runs of the thesis's 180 s at 100 Hz (4.3 MB of trace each), 460 complex-model ones (8.6 MB), or
+#: 98 000 constant-speed runs of 1 s; a larger set of runs is a sweep (:func:`mjsusp.study.sweep.run_sweep` keeps
+#: a record of each run, not its trace) or several calls.
+MAX_RESULTS_BYTES = 4_000_000_000
+#: Bytes a result holds beside its trace: its summary, spec and array header (measured: 10-12 kB).
+RESULT_OVERHEAD_BYTES = 16_000
 
 
 def _batch_key(spec: RunSpec) -> tuple:
@@ -123,36 +161,112 @@ def even_batches(items: Sequence, most: int) -> list[list]:
     return [list(items[first:last]) for first, last in zip(bounds, bounds[1:])]
 
 
-def simulate_many(specs: Sequence[RunSpec], nthread: int = 0, progress: bool | None = None) -> list[RunResult]:
+def result_bytes(spec: RunSpec) -> int:
+    """Bytes at most that ``spec``'s result holds: its trace (rows × columns × 8 B, the columns those of its mode
+    and the most any law family adds) and ``RESULT_OVERHEAD_BYTES``. ``spec`` must have passed its check."""
+    columns = len(DRIVING_TRACE_COLUMNS if spec.mode == "nonlinear" else TRACE_COLUMNS)
+    columns += max((len(family.columns) for family in FAMILIES), default=0)
+    rows = spec.nstep // spec.log_every + 1
+    return rows * columns * 8 + RESULT_OVERHEAD_BYTES
+
+
+def _run_specs(specs: Any) -> list[RunSpec]:
+    """``specs`` (any iterable of RunSpecs, a generator included) as a list, each checked (InputError naming the
+    index of the first that is no RunSpec or is bad)."""
+    if isinstance(specs, RunSpec):
+        raise InputError("simulate_many takes an iterable of RunSpecs, got one RunSpec (simulate runs one)")
+    if isinstance(specs, (str, bytes, dict)) or not isinstance(specs, Iterable):
+        raise InputError(f"simulate_many takes an iterable of RunSpecs, got {described(specs)}")
+    specs = list(specs)
+    for index, spec in enumerate(specs):
+        if not isinstance(spec, RunSpec):
+            raise InputError(f"simulate_many takes RunSpecs: item {index} is {described(spec)}")
+        try:
+            spec.check()
+        except InputError as error:
+            raise InputError(f"run {index} of simulate_many: {error}") from None
+    return specs
+
+
+def _check_nthread(nthread: Any) -> int:
+    if isinstance(nthread, bool) or not isinstance(nthread, (int, np.integer)) or nthread < 0:
+        raise InputError(f"nthread must be a non-negative integer (0: all CPUs), got {described(nthread)}")
+    return int(nthread)
+
+
+def _check_results_size(specs: list[RunSpec]) -> None:
+    """InputError, before any run, where the results of ``specs`` would hold more than ``MAX_RESULTS_BYTES``."""
+    needed = sum(result_bytes(spec) for spec in specs)
+    if needed > MAX_RESULTS_BYTES:
+        raise InputError(
+            f"simulate_many of {len(specs):,} runs would return {needed / 1e9:.3g} GB of results (each run's trace, "
+            f"rows × columns × 8 B, and {RESULT_OVERHEAD_BYTES / 1e3:g} kB), at most {MAX_RESULTS_BYTES / 1e9:g} GB: "
+            "run them in parts, or as a sweep (mjsusp.study.sweep.run_sweep keeps each run's record, not its trace)"
+        )
+
+
+def run_batches(specs: Sequence[RunSpec]) -> list[list[int]]:
+    """The indices of ``specs`` in the batches :func:`simulate_many` steps, in the order it steps them: each group
+    of runs that can be stepped together (:func:`_batch_key`, in the order of its first run) in even batches of at
+    most ``MAX_DRIVING_BATCH`` complex-model runs, or ``MAX_BATCH_RUNS`` constant-speed runs and
+    ``MAX_BATCH_STEPS`` physics steps."""
+    groups: dict[tuple, list[int]] = {}
+    for index, spec in enumerate(specs):
+        groups.setdefault(_batch_key(spec), []).append(index)
+    work: list[list[int]] = []
+    for indices in groups.values():
+        first = specs[indices[0]]
+        most = MAX_DRIVING_BATCH
+        if first.mode != "nonlinear":
+            most = max(1, min(MAX_BATCH_RUNS, MAX_BATCH_STEPS // max(first.nstep, 1)))
+        work += even_batches(indices, most)
+    return work
+
+
+def simulate_many(specs: Iterable[RunSpec], nthread: int = 0, progress: bool | None = None) -> list[RunResult]:
     """Run many simulations at once, in lockstep on ``nthread`` threads; results in the order of ``specs``.
 
     Constant-speed runs that share road, speed, duration, timestep and mode are stepped together, each on its own
     model (cargo masses and gains differ per run), the control law compiled over all of them, one call a step
-    (:mod:`mjsusp.sim.constant_kernel`). Complex-model runs of one step count and timestep are stepped together
+    (:mod:`mjsusp.sim.constant_kernel`), in even batches of at most ``MAX_BATCH_RUNS`` runs and
+    ``MAX_BATCH_STEPS`` physics steps. Complex-model runs of one step count and timestep are stepped together
     whatever their roads, cargos, designs, speeds and seeds, in even batches of at most ``MAX_DRIVING_BATCH``, their
-    forces compiled over the trucks (:mod:`mjsusp.sim.kernel`). Each result is bit-identical to what
-    :func:`simulate` gives for its spec.
+    forces compiled over the trucks (:mod:`mjsusp.sim.kernel`). A batch is prepared when it is stepped, so that what
+    is held is the results so far and one batch. Each result is bit-identical to what :func:`simulate` gives for
+    its spec, whatever the batch it shares.
 
     Parameters
     ----------
+    specs : iterable of RunSpec
+        A list, a tuple, a generator, …: it is read once.
     nthread : int
         Threads, each stepping its share of a batch's runs (0: all CPUs).
+
+    Raises
+    ------
+    InputError
+        Before any run: an item that is no RunSpec or a bad spec (its index named); results that would hold more
+        than ``MAX_RESULTS_BYTES`` (:func:`result_bytes`; the bytes named); a bad ``nthread``.
     """
-    groups: dict[tuple, list[int]] = {}
-    for index, spec in enumerate(specs):
-        groups.setdefault(_batch_key(spec), []).append(index)
+    nthread = _check_nthread(nthread)
+    specs = _run_specs(specs)
+    _check_results_size(specs)
     results: list[RunResult | None] = [None] * len(specs)
-    for indices in groups.values():
-        if specs[indices[0]].mode == "nonlinear":
-            for part in even_batches(indices, MAX_DRIVING_BATCH):
-                runs = [prepare(specs[i]) for i in part]
-                for i, result in zip(part, _simulate_driving_batch(runs, nthread, progress)):
-                    results[i] = result
-            continue
-        runs = [prepare(specs[i]) for i in indices]
-        for i, result in zip(indices, _simulate_batch(runs, nthread, progress)):
+    for part in run_batches(specs):
+        runs = [_prepared(specs, i) for i in part]
+        step = _simulate_driving_batch if runs[0].driving else _simulate_batch
+        for i, result in zip(part, step(runs, nthread, progress)):
             results[i] = result
+        del runs  # the batch's road inputs and models go before the next batch is prepared
     return results  # type: ignore[return-value]
+
+
+def _prepared(specs: list[RunSpec], index: int) -> PreparedRun:
+    """``specs[index]`` prepared; an InputError names the run's index."""
+    try:
+        return prepare(specs[index])
+    except InputError as error:
+        raise InputError(f"run {index} of simulate_many: {error}") from None
 
 
 def simulate_prepared_many(
@@ -168,7 +282,13 @@ def simulate_prepared_many(
         If the runs cannot be stepped together (constant-speed runs of other roads, speeds, durations, steps or
         modes; complex-model runs of other step counts or steps): the first that differs is named.
     """
+    nthread = _check_nthread(nthread)
+    if isinstance(runs, PreparedRun) or not isinstance(runs, Iterable):
+        raise InputError(f"simulate_prepared_many takes an iterable of PreparedRuns, got {described(runs)}")
     runs = list(runs)
+    for index, run in enumerate(runs):
+        if not isinstance(run, PreparedRun):
+            raise InputError(f"simulate_prepared_many takes PreparedRuns: item {index} is {described(run)}")
     if not runs:
         return []
     key = _batch_key(runs[0].spec)

@@ -7,14 +7,19 @@ A generated road is made once for all the runs that ask for it (:func:`generated
 from __future__ import annotations
 
 import functools
-import math
+import numbers
+import os
+import reprlib
 from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
 
 from mjsusp.core import defaults
 from mjsusp.core.errors import InputError, is_finite_number, shown
 from mjsusp.laws.designs import ControllerDesign, load_design
 from mjsusp.model.road import MAX_ROAD_LENGTH, Road, check_road_spec, make_road
-from mjsusp.model.vehicle import Vehicle, check_vehicle
+from mjsusp.model.vehicle import Vehicle, check_cargo, check_vehicle
 
 MODES = defaults.MODES
 DRIVING_ROAD_SLACK = 1.25  # a driving run's generated road: this times speed × duration (its speed may rise)
@@ -26,6 +31,34 @@ MIN_DT, MAX_DT = defaults.MIN_DT, defaults.MAX_DT  # s: the smallest and the lar
 MAX_STEPS = defaults.MAX_STEPS  # physics steps a run may take
 MAX_TRACE_ROWS = defaults.MAX_TRACE_ROWS  # rows of a run's trace
 MAX_SPEED = defaults.MAX_SPEED  # m/s
+#: The fields of a RunSpec that hold a number (or None); a number of numpy's is taken as the same Python number
+NUMBER_FIELDS = ("cargo", "speed", "duration", "seed", "dt", "log_rate", "engine_torque", "engine_off_at")
+INITIAL_STATE_SIZE = 8  # the half-car state of eq 6-23
+
+
+def plain_number(value: Any) -> Any:
+    """``value`` as the Python int or float it is, where it is a real number of another type (numpy's ``float64``,
+    ``int64``, ``float32``, a 0-d array of one, a Fraction); anything else as it is (a bool stays a bool: it is no
+    number here), for the checks to refuse."""
+    if isinstance(value, (bool, np.bool_)) or type(value) in (int, float):
+        return value
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        value = value[()]
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    return value
+
+
+def brief(value: Any) -> str:
+    """``value``'s repr as a one-line message shows it: on one line, a long one shortened (:mod:`reprlib`)."""
+    return " ".join(reprlib.repr(value).split())
+
+
+def described(value: Any) -> str:
+    """``value`` as a message shows a value of the wrong kind: its type and :func:`brief` repr (``str 'passive'``)."""
+    return f"{type(value).__name__} {brief(value)}"
 
 
 @dataclass(frozen=True)
@@ -76,14 +109,41 @@ class RunSpec:
     engine_torque: float | None = None
     engine_off_at: float | None = None
 
+    def __post_init__(self) -> None:
+        """Numbers of numpy's (or of another real type) become the Python numbers they are, and an initial state
+        given as a list or array a tuple of them, so that the spec, its summary and its key are those of the same
+        values given as Python numbers; nothing is refused here (:meth:`check` does that)."""
+        for name in NUMBER_FIELDS:
+            object.__setattr__(self, name, plain_number(getattr(self, name)))
+        state = self.initial_state
+        if isinstance(state, np.ndarray) and state.ndim >= 1:
+            state = tuple(state.tolist())
+        if isinstance(state, (list, tuple)):
+            object.__setattr__(self, "initial_state", tuple(plain_number(v) for v in state))
+
     def check(self) -> None:
-        """Raise ValueError naming the first bad value."""
+        """Raise InputError naming the first bad value."""
         for name in ("speed", "duration", "dt", "log_rate"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise InputError(f"{name.replace('_', '-')} must be a positive number, got {value!r}")
-        if self.mode not in MODES:
-            raise InputError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+            if not (is_finite_number(value) and value > 0):
+                raise InputError(f"{name.replace('_', '-')} must be a positive number, got {brief(value)}")
+        if not isinstance(self.controller, (str, os.PathLike, ControllerDesign)):
+            raise InputError(
+                f"controller must be a design's name, a design TOML path or a ControllerDesign, got "
+                f"{described(self.controller)}"
+            )
+        if not is_finite_number(self.cargo):
+            raise InputError(f"cargo must be a finite number of kg, got {brief(self.cargo)}")
+        if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0):
+            raise InputError(f"seed must be a non-negative integer or None, got {brief(self.seed)}")
+        problem = self._initial_state_problem()
+        if problem:
+            raise InputError(
+                f"initial_state must be None or {INITIAL_STATE_SIZE} finite numbers (the half-car state of eq 6-23), "
+                f"{problem}"
+            )
+        if not isinstance(self.mode, str) or self.mode not in MODES:
+            raise InputError(f"mode must be one of {', '.join(MODES)}, got {brief(self.mode)}")
         for name in ("engine_torque", "engine_off_at"):
             value = getattr(self, name)
             if value is None:
@@ -91,7 +151,7 @@ class RunSpec:
             if self.mode != "nonlinear":
                 raise InputError(f"{name.replace('_', '-')} needs mode nonlinear (the truck that drives itself)")
             if not is_finite_number(value) or value < 0:
-                raise InputError(f"{name.replace('_', '-')} must be a non-negative number, got {value!r}")
+                raise InputError(f"{name.replace('_', '-')} must be a non-negative number, got {brief(value)}")
         if self.mode == "nonlinear" and self.initial_state is not None:
             raise InputError("initial state is for the linear and limited modes; a nonlinear run starts at rest")
         if self.dt > MAX_DT:
@@ -106,17 +166,26 @@ class RunSpec:
         if not isinstance(self.vehicle, Vehicle):
             raise InputError(f"vehicle must be a Vehicle, got {type(self.vehicle).__name__}")
         check_vehicle(self.vehicle)  # as a vehicle file's values are: within VEHICLE_RANGE of the thesis truck's
+        check_cargo(self.vehicle, self.cargo)
         self._check_size()
         if isinstance(self.road, str):
             check_road_spec(self.road)
         elif not isinstance(self.road, Road):
-            raise InputError(f"road must be a road's name, a CSV path or a Road, got {self.road!r}")
-        if self.initial_state is not None and (
-            len(self.initial_state) != 8 or not all(math.isfinite(v) for v in self.initial_state)
-        ):
-            raise InputError(f"initial state must be 8 finite numbers (eq 6-23), got {self.initial_state!r}")
-        if self.seed is not None and (not isinstance(self.seed, int) or self.seed < 0):
-            raise InputError(f"seed must be a non-negative integer, got {self.seed!r}")
+            raise InputError(f"road must be a road's name, a CSV path or a Road, got {described(self.road)}")
+
+    def _initial_state_problem(self) -> str | None:
+        """What is wrong with the initial state (the end of InputError's message), or None."""
+        state = self.initial_state
+        if state is None:
+            return None
+        if not isinstance(state, tuple):
+            return f"got {described(state)}"
+        if len(state) != INITIAL_STATE_SIZE:
+            return f"got {len(state)} values"
+        for index, value in enumerate(state):
+            if not is_finite_number(value):
+                return f"got {brief(value)} at index {index}"
+        return None
 
     def _check_size(self) -> None:
         """Raise InputError naming the duration where the run would be too short or too large to hold."""
