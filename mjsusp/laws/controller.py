@@ -47,13 +47,14 @@ integrates ξ (:mod:`mjsusp.sim.kernel`, which says how). A scheduled design's G
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, replace
 from typing import Any
 
 import mujoco
 import numpy as np
 
-from mjsusp.core.errors import InputError
+from mjsusp.core.errors import InputError, shown
 from mjsusp.design.linear import half_car
 from mjsusp.laws.design_file import ControllerDesign
 from mjsusp.laws.family import VELOCITY_EPSILON, power_limited_force  # noqa: F401 (importable from here)
@@ -366,19 +367,84 @@ def check_timestep(design: ControllerDesign, truck_model: TruckModel, law: Feedb
 
     Raises
     ------
-    ValueError
-        Naming the design, the timestep, the spectral radius and the fastest closed-loop pole.
+    InputError
+        Naming the cause (:func:`timestep_refusal`): the timestep, where the loop is stable at a tenth of it and in
+        continuous time; otherwise what is unstable whatever the step (the design on this truck, its cargo and road).
     """
     if law.semi_active is not None:
         semi = law.semi_active
         for coefficients in (tuple(semi.low), tuple(semi.high)):
             check_timestep(design, truck_model, fixed_damping(law, coefficients), dt)
         return
-    radius = float(np.max(np.abs(np.linalg.eigvals(closed_loop_transition(truck_model, law)))))
+    eigenvalues = np.linalg.eigvals(closed_loop_transition(truck_model, law))
+    radius = float(np.max(np.abs(eigenvalues)))
     if radius >= 1.0:
-        model = half_car(truck_model.truck)
-        fastest = np.max(np.abs(np.linalg.eigvals(model.A - model.B @ law.gain)))
-        raise InputError(
-            f"dt {dt:g} s is too large for {design.name}: the sampled closed loop is unstable (spectral radius "
-            f"{radius:.3g}; fastest closed-loop pole {fastest:.0f} rad/s); use a smaller --dt"
+        raise InputError(timestep_refusal(design, truck_model, law, dt, eigenvalues))
+
+
+#: The timestep's share at which :func:`timestep_refusal` checks the sampled loop again. A step makes a mode unstable
+#: where the mode is fast against it (explicit damping and a sampled spring need ω·dt below about 2): at a tenth of
+#: the step such a mode is stable, or still fast against it. A mode that grows at a tenth of the step too, and slowly
+#: (by less than ``SLOW_MODE_PER_STEP`` a step there), is the truck's, not the step's.
+REFUSAL_STEP_SHARE = 0.1
+#: |log λ| of a sampled mode per step below which the mode is slow against the step (it changes by under 1 % a step)
+SLOW_MODE_PER_STEP = 0.01
+
+
+def timestep_refusal(
+    design: ControllerDesign, truck_model: TruckModel, law: FeedbackLaw, dt: float, eigenvalues: np.ndarray
+) -> str:
+    """Why the sampled closed loop of ``law`` on ``truck_model`` at ``dt`` (its ``eigenvalues``, some on or beyond
+    the unit circle) is unstable, as :func:`check_timestep`'s message says it: in the order tried,
+
+    * a control MuJoCo refuses at rest (beyond ``mujoco.mjMAXVAL``, 1e10: it warns and zeroes it, and the truck
+      falls through its tires), naming the actuator and the road's height;
+    * the closed loop unstable in continuous time too (the linear half car's A − B·G), naming the pole, the design
+      and the cargo: no timestep would hold it;
+    * the sampled loop unstable at ``REFUSAL_STEP_SHARE`` of ``dt`` as well, in a slow mode (``SLOW_MODE_PER_STEP``):
+      a mode the step does not make, named with the truck's cargo and sprung mass and the road's height;
+    * else the step: use a smaller --dt.
+    """
+    truck, radius = truck_model.truck, float(np.max(np.abs(eigenvalues)))
+    road = float(law.offset_road[0, 0])
+    model = truck_model.model
+    data = mujoco.MjData(model)
+    truck_model.set_initial_state(data, road, float(law.offset_road[0, 1]), 0.0)
+    mujoco.mj_forward(model, data)
+    ctrl = (law.K + law.K_previous) @ data.sensordata + law.offset_at(0)
+    beyond = np.flatnonzero(~(np.abs(ctrl) <= mujoco.mjMAXVAL))
+    if beyond.size:
+        actuator = int(beyond[0])
+        return (
+            f"the road's height {road:g} m is beyond what the {model.actuator(actuator).name} actuator's control can "
+            f"take: {ctrl[actuator]:.3g} N at rest, beyond MuJoCo's bound {mujoco.mjMAXVAL:g} (it would zero it); "
+            "shift the road's heights toward 0"
         )
+    plant = half_car(truck)
+    poles = np.linalg.eigvals(plant.A - plant.B @ law.gain)
+    loaded = f"{shown(truck.cargo_mass)} kg of cargo (sprung mass {truck.sprung_mass:.6g} kg)"
+    if np.max(poles.real) >= 0.0:
+        pole = poles[np.argmax(poles.real)]
+        return (
+            f"{design.name} does not hold this truck with {loaded}: its closed loop is unstable in continuous time too "
+            f"(the linear half car's pole {pole.real:+.3g}{pole.imag:+.3g}j 1/s), whatever the timestep "
+            f"(at dt {dt:g} s the sampled loop's spectral radius is {radius:.3g})"
+        )
+    finer = copy.copy(model)
+    finer.opt.timestep = dt * REFUSAL_STEP_SHARE
+    smaller = replace(truck_model, model=finer)
+    finer_eigenvalues = np.linalg.eigvals(closed_loop_transition(smaller, law))
+    growing = complex(finer_eigenvalues[np.argmax(np.abs(finer_eigenvalues))])
+    if abs(growing) >= 1.0 and abs(np.log(growing)) < SLOW_MODE_PER_STEP:
+        rate = np.log(growing) / finer.opt.timestep
+        return (
+            f"the MuJoCo truck under {design.name} is unstable whatever the timestep, with {loaded} on a road at "
+            f"z = {road:g} m: a slow mode grows at {rate.real:.3g} 1/s ({abs(rate.imag) / (2 * np.pi):.3g} Hz) at dt "
+            f"{dt:g} s and at {finer.opt.timestep:g} s alike, while the linear half car is stable: the cargo or the "
+            "road lies beyond what the model takes"
+        )
+    fastest = np.max(np.abs(poles))
+    return (
+        f"dt {dt:g} s is too large for {design.name}: the sampled closed loop is unstable (spectral radius "
+        f"{radius:.3g}; fastest closed-loop pole {fastest:.0f} rad/s); use a smaller --dt"
+    )

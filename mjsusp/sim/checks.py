@@ -3,9 +3,12 @@
 Each stepping loop checks every chunk before its recorders see it (:func:`check_chunk` for the constant-speed
 modes, :func:`check_driving_chunk` for the complex model) and raises SimulationDiverged naming the earliest bad
 quantity and its time: a value that is not finite, a suspension deflection beyond ``MAX_DEFLECTION``, the validity
-envelope of the ``limited`` and ``nonlinear`` modes (:func:`envelope_violations`: pitch beyond 30°, a tire
-compressed beyond the wheel's radius, a hub more than 2 m beyond the free tire's reach), a driving truck past the
-road's ends, or warnings MuJoCo raised (:func:`mujoco_warnings_collected` keeps them off stderr).
+envelope of the ``limited`` and ``nonlinear`` modes (:func:`envelope_violations`: pitch beyond 30°, "the truck
+turned over"; a tire compressed beyond the wheel's radius; a hub more than 2 m beyond the free tire's reach), in the
+``nonlinear`` mode also the truck turning over an axle (:func:`overturn_violations`: its CG behind the rear tire's
+contact or ahead of the front one's) and an engine beyond twice its map's last speed (``ENVELOPE_ENGINE_SPEED``), a
+driving truck past the road's ends, or warnings MuJoCo raised (:func:`mujoco_warnings_collected` keeps them off
+stderr).
 """
 
 from __future__ import annotations
@@ -76,7 +79,8 @@ def check_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:
 #: pitches at most 6° (0 and 18 t, passive and ride_quality_half, both modes, measured at every step), and a 0.3 m
 #: high, 2 m long bump at 20 m/s, which launches the empty truck, pitches it 20° (nonlinear). Beyond 30° a truck can
 #: only be turning over, where its body would strike the road (the model has no body contact) and the tire law, which
-#: takes the road under each hub along its normal, no longer describes a wheel on a road.
+#: takes the road under each hub along its normal, no longer describes a wheel on a road. A truck whose CG stands high
+#: above its hubs turns over below 30° (:func:`overturn_violations`: 13° for the highest CG allowed with 18 t).
 ENVELOPE_PITCH = math.radians(30.0)
 #: m: a hub this far beyond the free tire's reach (its gap to the road) means the truck has left the road. The
 #: custom road's bumps throw an empty truck's wheel at most 0.26 m off the road at 20 m/s; the 0.3 m × 2 m bump
@@ -84,6 +88,12 @@ ENVELOPE_PITCH = math.radians(30.0)
 #: to 0.8 %); without the envelope, a 2 m step in the road threw the truck's hubs 58-60 m up within 8 s (all
 #: measured at every step).
 ENVELOPE_GAP = 2.0
+#: The engine's speed at most this many times its map's last speed (``nonlinear`` mode). The map ends where the
+#: governor cuts the torque to 0 (2500 rpm by default; a diesel's overrun ends a few hundred rpm beyond it), and the
+#: model has neither engine braking nor a rev limit to hold the engine below it: beyond twice that speed no engine
+#: turns, and the truck is coasting on a driveline that would have broken (gear_ratios = [3000] ran at 6e6 rpm). The
+#: default truck's sixth gear reaches it at 77 m/s, beyond MAX_SPEED (40 m/s).
+ENVELOPE_ENGINE_SPEED = 2.0
 
 
 def envelope_violations(
@@ -118,12 +128,17 @@ def envelope_violations(
                 )
             )
 
-    add(
-        np.abs(pitch) > ENVELOPE_PITCH,
-        lambda row: (
-            f"pitch = {math.degrees(pitch[row]):.1f}°, beyond ±{math.degrees(ENVELOPE_PITCH):g}° (the truck turns over)"
-        ),
-    )
+    beyond = np.abs(pitch) > ENVELOPE_PITCH
+    if beyond.any():
+        row = int(np.argmax(beyond))
+        found.append(
+            (
+                row,
+                f"the truck turned over at t = {(chunk.start + row) * dt:.4f} s: pitch = "
+                f"{math.degrees(pitch[row]):.1f}° ({pitch[row]:.3f} rad), beyond ±{math.degrees(ENVELOPE_PITCH):g}° "
+                "(the model's validity envelope)",
+            )
+        )
     for axle, (name, parameters) in enumerate((("front", truck.front), ("rear", truck.rear))):
         values, radius = compression[:, axle], parameters.wheel_radius
         add(
@@ -140,6 +155,39 @@ def envelope_violations(
                 f"the road, beyond {ENVELOPE_GAP:g} m (the truck left the road)"
             ),
         )
+    return found
+
+
+def overturn_violations(run: PreparedRun, chunk: Chunk, rows: np.ndarray) -> list[tuple[int, str]]:
+    """The first row of a driving ``chunk`` (rows of :data:`mjsusp.model.driving.COLUMNS`) at which the truck turns
+    over an axle, with the message: its CG passes, horizontally, behind the rear tire's contact with the road or
+    ahead of the front one's (each contact the foot of the hub's normal onto the road, hub + d·(sin, −cos)), while
+    that tire is on the road (a wheel in the air is no support: a truck in flight has the pitch bound alone).
+
+    With its CG ``cg_above_hubs`` above the hubs, the truck standing on its tires turns over backwards once its
+    pitch reaches atan(b/h) against the road, b the CG's distance ahead of the rear axle: its weight then turns it
+    further over instead of back (67° for the thesis truck, 47° with 18 t; 14° with 18 t and the highest CG the
+    vehicle file allows, 2.5 m). The pitch bound (``ENVELOPE_PITCH``) does not see it while it lies below 30°.
+    """
+    index, dt = driving.INDEX, run.spec.dt
+    cg = run.truck_model.x_start + rows[:, index["x"]]
+    found = []
+    for suffix, name, sign in (("r", "behind the rear", -1.0), ("f", "ahead of the front", 1.0)):
+        contact = (
+            rows[:, index[f"hub_x_{suffix}"]] + rows[:, index[f"distance_{suffix}"]] * rows[:, index[f"sin_{suffix}"]]
+        )
+        beyond = (sign * (cg - contact) > 0.0) & (rows[:, index[f"normal_{suffix}"]] > 0.0)  # on the road: a support
+        if beyond.any():
+            row = int(np.argmax(beyond))
+            pitch = float(rows[row, index["theta"]])
+            found.append(
+                (
+                    row,
+                    f"the truck turned over at t = {(chunk.start + row) * dt:.4f} s: its CG passed {name} tire's "
+                    f"contact with the road, at pitch {pitch:.3f} rad ({math.degrees(pitch):.1f}°; CG "
+                    f"{run.truck_model.truck.vehicle.body.cg_above_hubs:g} m above the hubs)",
+                )
+            )
     return found
 
 
@@ -200,7 +248,9 @@ def check_driving_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:
 
     A value that is not finite; then the earliest of: a suspension deflection beyond ``MAX_DEFLECTION``, the
     validity envelope of :func:`envelope_violations` (pitch beyond 30°, a tire compressed beyond the wheel's
-    radius, a hub more than 2 m beyond the free tire's reach), the front hub past the road's last sample or
+    radius, a hub more than 2 m beyond the free tire's reach), the truck turning over an axle
+    (:func:`overturn_violations`), the engine beyond ``ENVELOPE_ENGINE_SPEED`` times its map's last speed, the front
+    hub past the road's last sample or
     the rear hub more than ``ROAD_MARGIN`` before its first (the road's end heights hold beyond it, but that is
     no road).
     """
@@ -227,6 +277,21 @@ def check_driving_chunk(run: PreparedRun, chunk: Chunk, warnings: int) -> None:
         ]
     )
     found += envelope_violations(run, chunk, rows[:, index["theta"]], compression)
+    found += overturn_violations(run, chunk, rows)
+    engine = run.truck_model.truck.vehicle.engine
+    ceiling = ENVELOPE_ENGINE_SPEED * engine.speeds[-1]
+    overspeed = rows[:, index["engine_speed"]] > ceiling
+    if overspeed.any():
+        row = int(np.argmax(overspeed))
+        found.append(
+            (
+                row,
+                f"the truck left the model's validity envelope at t = {(chunk.start + row) * dt:.4f} s: engine speed "
+                f"{rows[row, index['engine_speed']]:.0f} rpm in gear {int(rows[row, index['gear']])}, beyond "
+                f"{ENVELOPE_ENGINE_SPEED:g} times the engine map's last speed {engine.speeds[-1]:g} rpm (the "
+                "driveline's ratios are too high for the speed)",
+            )
+        )
     road_x, road = tm.road_x, tm.road.name
     beyond = rows[:, index["hub_x_f"]] > road_x[-1]
     if beyond.any():

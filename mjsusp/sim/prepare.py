@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from mjsusp.core.errors import InputError
+from mjsusp.core.errors import InputError, shown
 from mjsusp.design.lqr import estimate_cargo
 from mjsusp.laws.controller import FeedbackLaw, check_timestep, feedback_law
 from mjsusp.laws.designs import ControllerDesign, load_design
@@ -27,7 +27,7 @@ from mjsusp.laws.registry import family_for
 from mjsusp.model.driving import AxleAddresses, axle_addresses
 from mjsusp.model.mjcf import TruckModel, sprung_share
 from mjsusp.model.road import Road, flat_road
-from mjsusp.model.vehicle import GRAVITY
+from mjsusp.model.vehicle import GRAVITY, LoadedTruck
 from mjsusp.sim.native import timers_off
 from mjsusp.sim.spec import RunSpec, generated_road
 
@@ -98,6 +98,7 @@ def prepare(spec: RunSpec, visuals: bool = False) -> PreparedRun:
     design = spec.design()
     design.check_mode(spec.mode)
     truck = spec.vehicle.loaded(spec.cargo)
+    check_static_load(truck)
     road = spec.make_road()
     needed = spec.speed * spec.duration + truck.wheelbase
     if road.length + 1e-9 < needed and spec.mode != "nonlinear":  # a driving run stops at the road's end
@@ -112,6 +113,7 @@ def prepare(spec: RunSpec, visuals: bool = False) -> PreparedRun:
     front, rear = truck_model.wheel_x(spec.speed * t)
     road_start = np.column_stack([truck_model.road_height(front), truck_model.road_height(rear)])
     road_rate = np.diff(road_start, axis=0) / spec.dt
+    check_tire_controls(truck_model, road_start, road_rate, spec.dt)
     law = feedback_law(
         truck_model,
         design,
@@ -122,6 +124,46 @@ def prepare(spec: RunSpec, visuals: bool = False) -> PreparedRun:
     )
     check_timestep(design, truck_model, law, spec.dt)
     return PreparedRun(spec, design, truck_model, law, road_start, road_rate)
+
+
+def check_static_load(truck: LoadedTruck) -> None:
+    """InputError naming the cargo where a tire of ``truck`` at rest would be compressed beyond its wheel's radius
+    (its hub at or below the road: the validity envelope's bound, :func:`mjsusp.sim.checks.envelope_violations`), in
+    every mode: no run of such a truck means anything (a linear one would run on, its tires pulling the road)."""
+    for name, axle, load in zip(("front", "rear"), (truck.front, truck.rear), truck.static_axle_loads):
+        compression = load / axle.tire_stiffness
+        if compression > axle.wheel_radius:
+            raise InputError(
+                f"cargo {shown(truck.cargo_mass)} kg is more than this truck's tires carry: at rest its {name} tire "
+                f"({name}.tire_stiffness {shown(axle.tire_stiffness)} N/m, {load / 1e3:.4g} kN) would be compressed "
+                f"{compression:.3g} m, beyond its wheel's radius {shown(axle.wheel_radius)} m (the hub below the road)"
+            )
+
+
+def check_tire_controls(truck_model: TruckModel, road_start: np.ndarray, road_rate: np.ndarray, dt: float) -> None:
+    """InputError naming the road's height where a constant-speed run's tire actuator would take a control beyond
+    MuJoCo's bound (``mujoco.mjMAXVAL``, 1e10): MuJoCo would warn and zero it, and the truck fall through its tire.
+
+    A tire's control is kt·z_road + bt·ż_road + its static load (:func:`mjsusp.laws.controller.feedback_law`), with
+    z_road the road's height itself: the default rear tire (3.36 MN/m) takes roads up to 2976 m high. The complex
+    model applies its tire forces itself and takes any height a road may have (``MAX_ROAD_HEIGHT``, 10 km).
+    """
+    reach = min((mujoco.mjMAXVAL - load) / kt for kt, load in zip(truck_model.tire_stiffness, truck_model.tire_preload))
+    rows = min(len(road_start), len(road_rate))
+    kt, bt = np.asarray(truck_model.tire_stiffness), np.asarray(truck_model.tire_damping)
+    control = np.abs(kt * road_start[:rows] + bt * road_rate[:rows] + np.asarray(truck_model.tire_preload))
+    beyond = ~(control <= mujoco.mjMAXVAL)  # (rows, 2); nan is beyond too
+    if not beyond.any():
+        return
+    row = int(np.argmax(beyond.any(axis=1)))  # the earliest, front before rear
+    axle = int(np.argmax(beyond[row]))
+    raise InputError(
+        f"road {truck_model.road.name} is too high for the {('front', 'rear')[axle]} tire of a constant-speed run: at "
+        f"z = {road_start[row, axle]:g} m (t = {row * dt:g} s) its control kt·z + bt·dz/dt + load would be "
+        f"{control[row, axle]:.3g} N, beyond MuJoCo's bound {mujoco.mjMAXVAL:g} (it would zero it); this truck's "
+        f"linear and limited modes take roads within ±{reach:.0f} m (shift the road's heights toward 0, or use "
+        "--mode nonlinear)"
+    )
 
 
 @functools.lru_cache(maxsize=1)
