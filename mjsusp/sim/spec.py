@@ -165,7 +165,7 @@ class RunSpec:
             raise InputError(f"log-rate {self.log_rate:g} Hz must divide the physics rate {1 / self.dt:g} Hz")
         if not isinstance(self.vehicle, Vehicle):
             raise InputError(f"vehicle must be a Vehicle, got {type(self.vehicle).__name__}")
-        check_vehicle(self.vehicle)  # as a vehicle file's values are: within VEHICLE_RANGE of the thesis truck's
+        check_vehicle(self.vehicle)  # as a vehicle file's values are: each within its key's physical range
         check_cargo(self.vehicle, self.cargo)
         self._check_size()
         if isinstance(self.road, str):
