@@ -71,3 +71,24 @@ def simulate_row(cli, design_file: Path, row: dict, out: Path) -> dict:
     result = cli("simulate", "--controller", str(design_file), *args, "--out", str(out))
     assert result.returncode == 0, result.stderr
     return json.loads((out / "summary.json").read_text())
+
+
+def quoted_miss(value: float, quoted: str, what: str) -> str | None:
+    """None where ``value`` is README's figure ``quoted`` to the precision it is quoted with, within half a unit of
+    its last digit (``"0.043"``: ±0.0005; ``"6e-5"``: ±0.5e-5; ``"100"``: ±0.5); else a sentence naming the figure
+    and what the run gives (README's figure, or the model, has moved)."""
+    from decimal import Decimal
+
+    figure = Decimal(quoted)
+    half = float(Decimal(1).scaleb(figure.as_tuple().exponent)) / 2
+    if abs(value - float(figure)) <= half * (1 + 1e-12):
+        return None
+    return f"README quotes {what} as {quoted} (±{half:g}); the run gives {value:.6g}"
+
+
+def assert_quoted(*figures: tuple[float, str, str]) -> None:
+    """Each ``(value, quoted, what)`` is README's figure to its quoted precision (:func:`quoted_miss`); the failure
+    lists every one that is not."""
+    misses = [miss for miss in (quoted_miss(*figure) for figure in figures) if miss]
+    if misses:
+        raise AssertionError("; ".join(misses))

@@ -5,12 +5,14 @@ import math
 
 import numpy as np
 import pytest
+from conftest import assert_quoted
 
 from mjsusp.design.pitch_stability import pitch_stability
 from mjsusp.laws.designs import load_design
 from mjsusp.model import driving
 from mjsusp.model.mjcf import hub_rest_height
 from mjsusp.model.road import Road, make_road
+from mjsusp.model.road_profiles import CustomLayout, custom_events
 from mjsusp.model.vehicle import GRAVITY, HORSEPOWER, Vehicle
 from mjsusp.rollout import RunSpec, prepare, run_recorded, simulate
 
@@ -129,6 +131,38 @@ def test_pitch_stability_of_spring_cancelling_designs():
     assert not pitch_stability(VEHICLE.loaded(18000.0), half.feedback_gain(VEHICLE.loaded(18000.0)))["stable"]
     low = dataclasses.replace(VEHICLE, body=dataclasses.replace(VEHICLE.body, cg_above_hubs=0.0)).loaded(18000.0)
     assert pitch_stability(low, load_design("ride_quality_quarter").feedback_gain(low))["stable"]
+    # README, the complex model: 100 kN·m/rad (half car) and 31 kN·m/rad (quarter car) of static pitch stiffness
+    # left, against h·Ms·g = 43 kN·m/rad empty and 149 kN·m/rad at 18 t
+    for cargo in (0.0, 9000.0, 18000.0):
+        truck = VEHICLE.loaded(cargo)
+        for design, quoted in (("ride_quality_half", "100"), ("ride_quality_quarter", "31")):
+            stiffness = pitch_stability(truck, load_design(design).feedback_gain(truck))["pitch_stiffness"]
+            assert_quoted((stiffness / 1e3, quoted, f"{design}'s static pitch stiffness (kN·m/rad) at {cargo:g} kg"))
+    for cargo, quoted in ((0.0, "43"), (18000.0, "149")):
+        truck = VEHICLE.loaded(cargo)
+        overturning = pitch_stability(truck, load_design("passive").feedback_gain(truck))["overturning_stiffness"]
+        assert_quoted((overturning / 1e3, quoted, f"h·Ms·g (kN·m/rad) at {cargo:g} kg"))
+
+
+def test_the_complex_models_constants_are_the_ones_readme_quotes():
+    """README, the complex model: μ = 0.7, κmax = 0.3, v_min 1 m/s; 1288 N·m and 310 hp; 3.49…0.65, final drive
+    4.33; C_D 0.8, A 5.2 m², ρ 1.204 kg/m³; bushings beyond ±0.1 m, ten times the spring's stiffness; ±70 kN,
+    40/75 hp; the CG 0.6 m above the hubs."""
+    tire, line, aero, bushings = VEHICLE.tire, VEHICLE.driveline, VEHICLE.aero, VEHICLE.bushings
+    assert (tire.friction_coefficient, tire.slip_saturation, tire.slip_speed_min) == (0.7, 0.3, 1.0)
+    assert VEHICLE.engine.peak_torque == 1288.0
+    assert_quoted((VEHICLE.engine.peak_power / HORSEPOWER, "310", "the engine's peak power (hp)"))
+    assert (line.gear_ratios[0], line.gear_ratios[-1], len(line.gear_ratios), line.final_drive) == (3.49, 0.65, 6, 4.33)
+    assert (aero.drag_coefficient, aero.frontal_area, aero.air_density) == (0.8, 5.2, 1.204)
+    assert bushings.travel_front == bushings.travel_rear == 0.1
+    for stiffness, axle in ((bushings.stiffness_front, VEHICLE.front), (bushings.stiffness_rear, VEHICLE.rear)):
+        assert_quoted((stiffness / axle.suspension_stiffness, "10", "the bushing's stiffness over the spring's"))
+    for name in ("ride_quality_half", "ride_quality_quarter", "road_holding_half", "heavily_road_holding_half"):
+        design = load_design(name)
+        assert design.force_limit == 70e3
+        for limit, quoted in zip(design.power_limits, ("40", "75")):
+            assert_quoted((limit / HORSEPOWER, quoted, f"{name}'s power limit (hp)"))
+    assert VEHICLE.body.cg_above_hubs == 0.6
 
 
 # ------------------------------------------------------------------------------------------- driving runs
@@ -136,12 +170,13 @@ def test_pitch_stability_of_spring_cancelling_designs():
 
 @pytest.fixture(scope="module")
 def custom_runs():
-    """The custom road at 20 m/s until the end of its rough section: passive empty, ride_quality_half at 18 t."""
+    """The custom road at 20 m/s past the end of its rough section, 125 s (README's and ``mjsusp validate``'s runs):
+    passive empty, ride_quality_half at 18 t."""
     return {
         (controller, cargo): simulate(
-            RunSpec(controller=controller, cargo=cargo, road="custom", speed=20.0, duration=duration, mode="nonlinear")
+            RunSpec(controller=controller, cargo=cargo, road="custom", speed=20.0, duration=125.0, mode="nonlinear")
         )
-        for controller, cargo, duration in (("passive", 0.0, 120.0), ("ride_quality_half", 18000.0, 125.0))
+        for controller, cargo in (("passive", 0.0), ("ride_quality_half", 18000.0))
     }
 
 
@@ -173,6 +208,45 @@ def test_energy_ledger_of_the_whole_truck_closes_on_the_custom_road(custom_runs)
     assert active["actuator_f"] != 0 and active["actuator_r"] != 0
 
 
+@pytest.mark.slow
+def test_the_ledger_closes_as_readme_quotes_over_the_custom_road(custom_runs):
+    """README, the complex model: the ledger closes to 1e-4 of the energy dissipated over the 2.4 km custom road,
+    passive empty (5e-5) and ride_quality_half at 18 t (5e-6), 125 s each (``balance_residual``, as
+    ``mjsusp validate`` reports it)."""
+    for key, result in custom_runs.items():
+        energy = result.summary["energy"]
+        gap = energy["stored_change"] - (energy["supplied"] - energy["dissipated"])
+        assert abs(gap) < 1e-4 * energy["dissipated"], key
+        assert energy["balance_residual"] == pytest.approx(gap / energy["energy_scale"], rel=1e-9)
+    assert_quoted(
+        *(
+            (custom_runs[key].summary["energy"]["balance_residual"], quoted, f"the ledger's residual of {key}")
+            for key, quoted in ((("passive", 0.0), "5e-5"), (("ride_quality_half", 18000.0), "5e-6"))
+        )
+    )
+
+
+@pytest.mark.slow
+def test_the_ledgers_residual_falls_with_the_step_as_readme_quotes():
+    """README, the complex model: ride_quality_half, empty, custom road (125 s): the residual −1.7e-4 at 2 ms,
+    −7.5e-5 at 1 ms, −7.2e-6 at 0.5 ms; the engine's work over the road 7.221 MJ at each step."""
+    runs = {
+        dt: simulate(
+            RunSpec(controller="ride_quality_half", cargo=0.0, road="custom", duration=125.0, mode="nonlinear", dt=dt)
+        ).summary["energy"]
+        for dt in (0.002, 0.001, 0.0005)
+    }
+    residuals = [abs(energy["balance_residual"]) for energy in runs.values()]
+    assert residuals[0] > residuals[1] > residuals[2]  # it falls with the step
+    figures = []
+    for (dt, energy), residual, work in zip(
+        runs.items(), ("-1.7e-4", "-7.5e-5", "-7.2e-6"), ("7.221", "7.221", "7.221")
+    ):
+        figures.append((energy["balance_residual"], residual, f"the residual at {dt * 1e3:g} ms"))
+        figures.append((energy["engine"] / 1e6, work, f"the engine's work (MJ) at {dt * 1e3:g} ms"))
+    assert_quoted(*figures)
+
+
 def test_drag_and_rolling_losses_match_their_laws_at_steady_speed():
     result = simulate(
         RunSpec(controller="passive", cargo=0.0, road="flat", speed=20.0, duration=10.0, mode="nonlinear")
@@ -201,26 +275,48 @@ def test_cruise_control_holds_20_m_s_on_a_flat_road(cargo):
     assert np.all(np.abs(speed[t > 5.0] - 20.0) < 0.1)
     assert result.summary["driving"]["gears_used"] == [6]
     assert_slip_is_a_loss(result)
+    steady = speed[t > 20.0]
+    assert np.ptp(steady) < 1e-6  # settled: the PD's steady error
+    if cargo == 0.0:  # README: "a PD's steady error: 0.043 m/s at 0 kg"
+        assert_quoted((20.0 - float(np.mean(steady)), "0.043", "cruise control's steady error at 0 kg (m/s)"))
 
 
 def test_wheels_leave_the_road_over_the_bumps_and_never_pull(custom_runs):
-    # every physics step to just past the single bump at 20 s: with the hub beyond the free tire's reach (its
-    # distance from the road along the road's normal) there is no tire force at all, damper included
-    run, rows = driving_rows(
-        RunSpec(controller="passive", cargo=0.0, road="custom", speed=20.0, duration=21.5, mode="nonlinear")
-    )
+    """Every physics step over all six bumps of the custom road (single, double, triple: ``custom_events``), to
+    20 m past the last with the rear wheel: each wheel leaves the road over each bump, and with the hub beyond the
+    free tire's reach (its distance from the road along the road's normal) there is no tire force at all, damper
+    included; the tire force is never negative. README: the empty truck's wheels leave the road front 0.9 s, rear
+    2.5 s in all."""
+    layout, events = CustomLayout(), custom_events()
+    starts = [
+        events[name][0] + i * layout.bump_pitch
+        for name, count in (("single_bump", 1), ("double_bump", 2), ("triple_bump", 3))
+        for i in range(count)
+    ]
+    assert len(starts) == 6 and starts[-1] + layout.bump_length == events["triple_bump"][1]
+    past = events["triple_bump"][1] + 20.0  # the rear wheel starts over the road's first sample, x = 0
+    spec = RunSpec(controller="passive", cargo=0.0, road="custom", speed=20.0, duration=past / 20.0, mode="nonlinear")
+    run, rows = driving_rows(spec)
     tm = run.truck_model
     rest = hub_rest_height(tm.truck)
     for axle, suffix in enumerate("fr"):
-        normal = rows.column(f"normal_{suffix}")
+        normal, hub = rows.column(f"normal_{suffix}"), rows.column(f"hub_x_{suffix}")
         assert normal.min() >= 0.0
+        assert hub.min() < starts[0] and hub.max() > events["triple_bump"][1] + 10.0
         free = rest + tm.tire_preload[axle] / tm.tire_stiffness[axle]
         airborne = rows.column(f"distance_{suffix}") > free + 1e-9
-        assert airborne.sum() > 10  # steps
+        for start in starts:  # the wheel over this bump, until the next one's start
+            over = (hub >= start) & (hub < start + layout.bump_pitch)
+            assert (airborne & over).sum() > 50, (suffix, start)  # steps: 0.05 s or more off the road
         assert np.all(normal[airborne] == 0.0) and np.all(rows.column(f"spring_{suffix}")[airborne] == 0.0)
         assert normal[~airborne].max() > 0.0
-    liftoff = custom_runs[("passive", 0.0)].summary["liftoff_time"]
-    assert liftoff["front"] > 0 and liftoff["rear"] > 0
+    liftoff = simulate(spec).summary["liftoff_time"]
+    for suffix, side, quoted in (("f", "front", "0.9"), ("r", "rear", "2.5")):
+        # the summary's lift-off time is the steps without tire force, and the whole road's is the bumps'
+        assert liftoff[side] == pytest.approx((rows.column(f"normal_{suffix}") <= 0.0).sum() * spec.dt, abs=2 * spec.dt)
+        whole = custom_runs[("passive", 0.0)].summary["liftoff_time"][side]
+        assert whole >= liftoff[side]
+        assert_quoted((whole, quoted, f"the empty truck's {side} wheel's time off the road over the custom road (s)"))
 
 
 def test_limited_mode_tires_push_nothing_off_the_road():
@@ -260,8 +356,19 @@ def test_the_truck_climbs_the_ramp_losing_speed_and_recovers(custom_runs):
     assert speed[on_ramp].min() < 15.0  # 310 hp cannot hold 20 m/s up 7 % with 25 t
     assert gear[on_ramp].min() <= 4  # it shifts down
     assert speed[x > 1800.0].min() > 19.0 and gear[-1] == 6  # and back up on the level road
-    empty = custom_runs[("passive", 0.0)]
-    assert empty.column("speed")[(empty.column("x") > 800.0) & (empty.column("x") < 1300.0)].min() > 19.5
+    # README, the complex model: the 7 % ramp slows the empty truck to 19.8 m/s in sixth and the 18 t truck to
+    # 12.3 m/s in third, both back to 20 m/s on the level (within the cruise control's 0.1 m/s at the end)
+    start, end = custom_events()["ramp"]
+    figures = []
+    for key, quoted, top in ((("passive", 0.0), "19.8", 6), (("ride_quality_half", 18000.0), "12.3", 3)):
+        run = custom_runs[key]
+        x, speed, gear = run.column("x"), run.column("speed"), run.column("gear")
+        ramp = (x > start) & (x < end + CustomLayout().gap)  # the ramp and the level after it
+        slowest = int(np.argmin(np.where(ramp, speed, np.inf)))
+        assert gear[slowest] == gear[ramp].min() == top, key
+        assert abs(speed[-1] - 20.0) < 0.1 and gear[-1] == 6, key
+        figures.append((speed[slowest], quoted, f"the slowest speed up the ramp of {key} (m/s)"))
+    assert_quoted(*figures)
 
 
 def _ramp_road() -> Road:
@@ -309,12 +416,20 @@ def _vehicle_with_cg_height(height: float) -> Vehicle:
 
 
 @pytest.mark.parametrize(
-    "controller, vehicle",
-    [("passive", VEHICLE), ("road_holding_half", VEHICLE), ("ride_quality_half", _vehicle_with_cg_height(0.0))],
+    "controller, vehicle, quoted",
+    [
+        ("passive", VEHICLE, "5.5"),
+        ("road_holding_half", VEHICLE, "4.2"),
+        ("heavily_road_holding_half", VEHICLE, "1.8"),
+        ("ride_quality_half", _vehicle_with_cg_height(0.0), "2.3"),
+    ],
 )
 @pytest.mark.slow
-def test_on_a_gentle_road_the_complex_model_stays_near_the_linear_one(controller, vehicle):
-    # compared at the same distance along the road (the driving truck runs 0.3 % slower), every step logged
+def test_on_a_gentle_road_the_complex_model_stays_near_the_linear_one(controller, vehicle, quoted):
+    """Compared at the same distance along the road (the driving truck runs 0.3 % slower), every step logged, on
+    ``mjsusp validate``'s road and runs: heave-acceleration NRMSE within validate's 10 %, and README's figure (the
+    complex model: 5.5 % passive, 4.2 % road_holding_half, 1.8 % heavily_road_holding_half on ISO B at 9 t; with
+    ``cg_above_hubs = 0`` ride_quality_half within 2.3 %) to its quoted precision."""
     road = make_road("iso-B", 600.0, 0)
     runs = {
         mode: simulate(
@@ -338,6 +453,7 @@ def test_on_a_gentle_road_the_complex_model_stays_near_the_linear_one(controller
     nrmse = math.sqrt(np.mean(error**2) / np.mean(linear[keep] ** 2))
     assert nrmse < 0.10
     assert_slip_is_a_loss(runs["nonlinear"])
+    assert_quoted((100.0 * nrmse, quoted, f"the heave-acceleration NRMSE (%) of {controller} against the linear mode"))
 
 
 def test_driving_options_are_checked():

@@ -3,7 +3,10 @@
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import dataclasses
+import json
 import threading
 
 import mujoco
@@ -33,7 +36,7 @@ def _model(mode: str = "nonlinear") -> mujoco.MjModel:
     return prepare(RunSpec(controller="passive", cargo=9000.0, road="iso-C", duration=1.0, mode=mode)).truck_model.model
 
 
-@pytest.mark.parametrize("mode", ["limited", "nonlinear"])
+@pytest.mark.parametrize("mode", ["linear", "limited", "nonlinear"])
 def test_compiled_steps_are_mujoco_s_step_bit_for_bit(mode):
     model = _model(mode)
     ours, theirs = mujoco.MjData(model), mujoco.MjData(model)
@@ -98,15 +101,24 @@ def test_a_diverging_run_among_good_ones_on_two_threads_is_reported_with_its_tim
 
 
 def test_a_batch_on_two_threads_is_its_runs_alone_in_every_mode():
+    """Three designs in each of the three modes, a batch of three a mode (one share of one truck, one of two) on two
+    threads: each run's trace, columns and whole summary are its run alone's, bit for bit, and a batch on one
+    thread's."""
     specs = [
         RunSpec(controller=c, cargo=m, road="custom", duration=1.5, mode=mode, seed=i)
         for i, (c, m) in enumerate([("passive", 0.0), ("skyhook", 9000.0), ("ride_quality_half", 18000.0)])
-        for mode in ("limited", "nonlinear")
+        for mode in ("linear", "limited", "nonlinear")
     ]
-    for spec, together in zip(specs, simulate_many(specs, nthread=2, progress=False)):
+    together = simulate_many(specs, nthread=2, progress=False)
+    one_thread = simulate_many(specs, nthread=1, progress=False)
+    for spec, two, one in zip(specs, together, one_thread):
         alone = simulate(spec, progress=False)
-        np.testing.assert_array_equal(together.trace, alone.trace)
-        assert together.summary["energy"] == alone.summary["energy"]
+        assert two.spec == alone.spec and two.columns == alone.columns
+        assert two.trace.shape == alone.trace.shape == (spec.nstep // spec.log_every + 1, len(alone.columns))
+        assert two.trace.tobytes() == alone.trace.tobytes() == one.trace.tobytes(), (spec.controller, spec.mode)
+        summary = json.dumps(alone.summary, sort_keys=True)
+        assert json.dumps(two.summary, sort_keys=True) == summary == json.dumps(one.summary, sort_keys=True)
+        assert np.abs(alone.column("z_cg")).max() > 0.0  # the road moved the truck
 
 
 class _CountingShare(Share):
@@ -238,16 +250,36 @@ def test_mujoco_counts_its_steps_but_times_nothing_with_the_timers_off_and_the_l
 
 
 def test_without_mujoco_s_timer_symbol_the_block_runs_as_the_timers_are(monkeypatch):
+    """The real lookup of ``mjcb_time`` (``native._time_pointer``): in the bindings' library it is found, and the
+    block sets it to NULL (MuJoCo then times nothing) and puts the clock back; run again on a library without the
+    symbol (the C library stands in for such a MuJoCo) it finds nothing, and the block leaves the real pointer and
+    MuJoCo's timing as they are."""
     from mjsusp.sim import native
 
-    before = time_callback()
-    monkeypatch.setattr(native, "_time_pointer", lambda: None)
+    model = _model("limited")
+    data = mujoco.MjData(model)
+    step = mujoco.mjtTimer.mjTIMER_STEP
+    real = ctypes.c_void_p.in_dll(native._library(), "mjcb_time")  # the pointer itself, not through the module
+    clock = real.value
+    assert clock is not None and time_callback() == clock  # the bindings' clock is there
+    with native.timers_off():
+        assert real.value is None
+        mujoco.mj_step(model, data)
+    assert data.timer[step].number == 1 and data.timer[step].duration == 0.0 and real.value == clock
+    libc = ctypes.util.find_library("c")
+    if libc is None:
+        pytest.skip("no C library to stand in for a MuJoCo without mjcb_time")
+    monkeypatch.setattr(native, "_library", lambda: ctypes.CDLL(libc))
+    monkeypatch.setattr(native, "_time_pointer", native._time_pointer.__wrapped__)  # its lookup again, uncached
+    assert native._time_pointer() is None and time_callback() is None
     ran = []
     with native.timers_off():
-        ran.append(True)
-    assert ran == [True]
+        ran.append(real.value)
+        mujoco.mj_step(model, data)
+    assert ran == [clock]  # the timers stayed on inside the block
+    assert data.timer[step].number == 2 and data.timer[step].duration > 0.0  # and MuJoCo timed the step
     monkeypatch.undo()
-    assert time_callback() == before
+    assert time_callback() == clock and real.value == clock
 
 
 def test_a_shared_setting_is_set_by_the_first_block_and_put_back_by_the_last():

@@ -68,11 +68,30 @@ def test_energy_balance_closes(rough_runs, controller, mode):
 
 
 def test_damper_power_is_dissipation_and_matches_the_ledger(rough_runs):
-    result = rough_runs[("passive", "linear")]
-    assert np.all(result.column("damper_power_f") >= 0)
-    # the ledger integrates every step; the 100 Hz rows give nearly the same integral
-    logged = np.trapezoid(result.column("damper_power_f"), result.column("t"))
-    assert logged == pytest.approx(result.summary["energy"]["damper_f"], rel=0.03)
+    """The trace's damper power is b·v² of its own suspension velocity at every row, and the ledger's damper work
+    is that power integrated at every physics step (a 1 kHz trace: a row a step).
+
+    The ledger counts the force on the centred velocity v̂_k = 1.5·v_k − 0.5·v_(k−1) held over step k on the
+    step's mid velocity (v_k + v_(k+1))/2 (docs/design.md, section 8): that sum, rebuilt from the trace's
+    velocities, is the ledger's to rounding (measured 2e-16). The trapezoid of the rows' b·v_k² (velocities half
+    a step behind) falls short of it by a steady 0.20 % front and 0.24 % rear on this road (measured), so 4e-3
+    holds it and a 2 % change of either fails."""
+    spec = RunSpec(controller="passive", cargo=9000.0, road="rough", duration=30.0, mode="linear", seed=3)
+    result = simulate(dataclasses.replace(spec, log_rate=1.0 / spec.dt))
+    assert len(result.trace) == spec.nstep + 1  # a row every physics step
+    truck = Vehicle().loaded(9000.0)
+    t, dt = result.column("t"), spec.dt
+    for suffix, axle in (("f", truck.front), ("r", truck.rear)):
+        v, power = result.column(f"susp_vel_{suffix}"), result.column(f"damper_power_{suffix}")
+        np.testing.assert_allclose(power, axle.suspension_damping * v**2, rtol=1e-12, atol=0.0)
+        assert power.max() > 1e4  # the road excites the damper
+        ledger = result.summary["energy"][f"damper_{suffix}"]
+        # the log rate does not touch the ledger: the 100 Hz run of the same spec booked the same work
+        assert ledger == rough_runs[("passive", "linear")].summary["energy"][f"damper_{suffix}"]
+        centred = np.concatenate([v[:1], 1.5 * v[1:] - 0.5 * v[:-1]])[:-1]
+        middle = 0.5 * (v[:-1] + v[1:])
+        assert axle.suspension_damping * np.dot(centred, middle) * dt == pytest.approx(ledger, rel=1e-12)
+        assert np.trapezoid(power, t) == pytest.approx(ledger, rel=4e-3)
 
 
 def test_ride_quality_lowers_heave_acceleration(rough_runs):
@@ -168,15 +187,28 @@ def test_liftoff_only_in_limited_and_nonlinear_modes():
     assert abs(limited.summary["energy"]["balance_residual"]) < 0.005
 
 
-def test_force_and_power_limits_hold_in_nonlinear_mode():
-    result = simulate(
-        RunSpec(controller="ride_quality_quarter", cargo=18000.0, road="custom", duration=40.0, mode="nonlinear")
-    )
+@pytest.mark.parametrize("mode", ["limited", "nonlinear"])
+def test_force_and_power_limits_hold_at_every_step(mode):
+    """A row every physics step (log_rate = 1/dt) over the custom road's bumps: at every step |F| ≤ the force limit
+    and |F·v| ≤ P, F the force MuJoCo applied over the step (``act_force``) and v the suspension velocity at the
+    step's start (``susp_vel``), the one the power limit reads (``mjsusp.laws.family.power_limited_force`` on the
+    law's ``velocity_columns``, the suspension joints' velocity sensors; mjsusp/laws/lqr.py). MuJoCo's
+    ``forcerange`` clamps exactly, so the force bound has no tolerance; the power limit sets F = ±P/|v|, and F·v
+    rounds to within an ulp of P (measured: 1 ulp, 2.2e-16 of P), so 4 ulps hold it. Both limits bind."""
+    spec = RunSpec(controller="ride_quality_quarter", cargo=18000.0, road="custom", duration=40.0, mode=mode)
+    result = simulate(dataclasses.replace(spec, log_rate=1.0 / spec.dt))
+    assert len(result.trace) == spec.nstep + 1  # every step
     design = load_design("ride_quality_quarter")
     for axle, suffix in enumerate("fr"):
-        force, power = result.column(f"act_force_{suffix}"), result.column(f"act_power_{suffix}")
-        assert np.abs(force).max() <= design.force_limit + 1e-6
-        assert np.abs(power).max() <= design.power_limits[axle] * (1 + 1e-9)
+        force, velocity = result.column(f"act_force_{suffix}"), result.column(f"susp_vel_{suffix}")
+        limit = design.power_limits[axle]
+        assert np.abs(force).max() <= design.force_limit
+        power = np.abs(force * velocity)
+        assert power.max() <= limit * (1.0 + 4.0 * np.finfo(float).eps)
+        assert np.sum(power >= limit * (1.0 - 1e-9)) > 100, suffix  # steps at the power limit
+        np.testing.assert_array_equal(result.column(f"act_power_{suffix}"), force * velocity)
+    rear = result.column("act_force_r")
+    assert np.sum(np.abs(rear) == design.force_limit) > 100  # steps at the force limit
     assert result.summary["peak"]["act_power_r"] == pytest.approx(design.power_limits[1], rel=1e-6)
 
 

@@ -7,6 +7,7 @@ import dataclasses
 import json
 import math
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -315,10 +316,19 @@ def test_designs_lists_skyhook(cli):
     assert "skyhook" in designs["skyhook"].lower() and "kg" not in designs["skyhook"]
 
 
-def test_a_semi_active_design_from_data_equals_its_file():
-    data = tomllib.loads(GOOD)
-    assert design_from_dict(data, "mine") == design_from_dict(tomllib.loads(GOOD), "mine")
-    assert design_from_dict(data, "mine").skyhook == SkyhookParameters((5e4, 1e5), (3000.0, 6540.0), (3e4, 65400.0))
+def test_a_semi_active_design_from_data_equals_its_file(tmp_path):
+    """A design built from a file's data (``design_from_dict``) is the design ``load_design`` reads from that file
+    on disk: a file of one's own, and the shipped controllers/skyhook.toml, read here as plain TOML."""
+    path = tmp_path / "mine.toml"
+    path.write_text(GOOD)
+    from_data = design_from_dict(tomllib.loads(GOOD), "mine")
+    assert load_design(path) == from_data
+    assert from_data.skyhook == SkyhookParameters((5e4, 1e5), (3000.0, 6540.0), (3e4, 65400.0))
+    shipped = Path(__file__).parents[1] / "controllers" / "skyhook.toml"
+    from_file = design_from_dict(tomllib.loads(shipped.read_text()), "skyhook")
+    assert load_design("skyhook") == load_design(shipped) == from_file
+    assert SKYHOOK.skyhook == SkyhookParameters((50000.0, 109000.0), (3000.0, 6540.0), (30000.0, 65400.0))
+    assert load_design(path) != SKYHOOK  # the file read is the one named
 
 
 # ------------------------------------------------------------------------------------------------- the search

@@ -1,8 +1,9 @@
 import csv
 
+import numpy as np
 import pytest
 
-from mjsusp.rollout import RunSpec
+from mjsusp.rollout import RunSpec, simulate
 from mjsusp.study.sweep import Store, _run_here, batches, grid, run_batch, run_key, run_sweep
 
 
@@ -25,9 +26,35 @@ def test_sweep_writes_one_row_a_run_and_closes_each_energy_balance(tmp_path):
         ("ride_quality_half", 0.0),
         ("ride_quality_half", 18000.0),
     ]
-    for row in table:
-        assert abs(float(row["energy_balance_residual"])) < 0.01
-        assert float(row["EI_R_hp2s"]) >= 0 and "wk_rms_zddot_cg" in row
+    hp = 550.0 * 0.3048 * 0.45359237 * 9.80665  # W: 550 ft·lbf/s
+    losses = ["drag", "rolling_f", "rolling_r", "slip_f", "slip_r"]
+    losses += ["damper_f", "damper_r", "tire_damper_f", "tire_damper_r"]
+    stores = ("kinetic", "potential", "tire_springs", "bushings")
+    for spec, row in zip(specs(), table):
+        # each energy balance closes, rebuilt from the row's own ledger terms (docs/design.md, section 9.2)
+        flags = ("energy_ledger_holds", "energy_ledger_violations")
+        energy = {
+            k.removeprefix("energy_"): float(v) for k, v in row.items() if k.startswith("energy_") and k not in flags
+        }
+        dissipated = sum(energy[name] for name in losses)
+        supplied = energy["engine"] + energy["actuator_f"] + energy["actuator_r"]
+        stored = sum(energy[f"{store}_end"] - energy[f"{store}_start"] for store in stores)
+        assert (dissipated, supplied, stored) == pytest.approx(
+            (energy["dissipated"], energy["supplied"], energy["stored_change"]), rel=1e-12
+        )
+        residual = (stored - (supplied - dissipated)) / energy["energy_scale"]
+        assert residual == pytest.approx(energy["balance_residual"], rel=1e-9, abs=1e-15)
+        assert abs(residual) < 0.01 and energy["energy_scale"] >= dissipated > 1e4
+        # the row's energy indices are ∫(P/hp)² dt of the run's own trace, the run made again alone
+        alone = simulate(spec, progress=False)
+        for suffix in "fr":
+            index = np.trapezoid((alone.column(f"act_power_{suffix}") / hp) ** 2, alone.column("t"))
+            assert float(row[f"EI_{suffix.upper()}_hp2s"]) == pytest.approx(index, rel=1e-12, abs=0.0)
+            if spec.controller == "passive":  # no actuator, no index
+                assert float(row[f"EI_{suffix.upper()}_hp2s"]) == 0.0
+            else:
+                assert index > 10.0
+        assert float(row["wk_rms_zddot_cg"]) > 0.0
 
 
 def test_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path):

@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import assert_quoted
 
 from mjsusp.analysis.validate import Check, linear_modes, mujoco_modes, nrmse
 
@@ -59,3 +60,40 @@ def test_driving_checks_leave_out_designs_that_sit_on_their_bushings():
     )
     (check,) = cruise_hold(0.0, duration=8.0)
     assert check.passed and check.mujoco == pytest.approx(20.0, abs=0.1)
+
+
+def test_the_mid_step_velocities_bring_the_heave_error_to_readmes_figure():
+    """README, how the MuJoCo truck is built (and docs/design.md, section 8): with the velocities at the middle of
+    each step, ride_quality_half at 9 t on ISO C, 20 s at 1 ms, has a heave-acceleration NRMSE against the linear
+    model of 0.24 % (``mjsusp validate``'s case and seed)."""
+    from mjsusp.analysis.validate import Case, time_domain
+
+    (heave,) = [
+        c for c in time_domain(Case("ride_quality_half", 9000.0, "iso-C", duration=20.0)) if c.quantity == "zddot_cg"
+    ]
+    assert heave.passed and 0.0 < heave.error < 0.01
+    assert_quoted((100.0 * heave.error, "0.24", "ride_quality_half's heave-acceleration NRMSE (%) at 1 ms"))
+
+
+def test_validate_runs_readmes_48_time_domain_cases():
+    """README: ``mjsusp validate``'s full run has 48 time-domain cases (every shipped constant-speed design at 0,
+    9000 and 18 000 kg on ISO C and the sines road; counted from its suite, not run)."""
+    from mjsusp.analysis.validate import suite
+
+    labels = [label for label, _ in suite(quick=False)]
+    cases = [label for label in labels if label.endswith(" dt 1 ms") and (" iso-C " in label or " sines " in label)]
+    assert len(cases) == len(set(cases)) == 48
+
+
+@pytest.mark.slow
+def test_the_levelled_designs_agree_with_the_driving_plant_within_readmes_range():
+    """README, how the MuJoCo truck is built: the levelled designs against the driving plant's linear response
+    within 1.3–4.6 % (heave-acceleration NRMSE, every levelled design at 0, 9000 and 18 000 kg)."""
+    from mjsusp.analysis.validate_levelled import LEVELLED, levelled_agreement
+
+    errors = [c.error for d in LEVELLED for m in (0.0, 9000.0, 18000.0) for c in levelled_agreement(d, m)]
+    assert len(errors) == 21
+    assert_quoted(
+        (100.0 * min(errors), "1.3", "the levelled designs' smallest NRMSE (%)"),
+        (100.0 * max(errors), "4.6", "the levelled designs' largest NRMSE (%)"),
+    )

@@ -17,7 +17,7 @@ centred velocity: the state feedback, the suspension dampers (the ``damper_*`` m
 is zero in a rollout's model, ``mjcf.build_spec(damping="control")``) and the tire dampers (in the tire
 actuators' ctrl). The tire springs take the road height at t_k, like the positions. Against the linear model
 (ride_quality_half, 9 t, ISO C road, 20 s, 1 ms) this brings the heave-acceleration NRMSE from 10.7 % (MuJoCo's
-own implicit damping, step-start velocities, road at mid-step) to 0.25 %; see ``mjsusp validate`` and
+own implicit damping, step-start velocities, road at mid-step) to 0.24 %; see ``mjsusp validate`` and
 docs/design.md, section 8.
 
 Rows of the law: suspension motors −G·S (S selects x from the sensors) with offsets +G·[road heights in x3 and
