@@ -3,6 +3,8 @@
 import io
 import re
 import sys
+import threading
+import time
 
 import pytest
 
@@ -156,8 +158,6 @@ def test_the_sweep_logs_its_runs(capsys, tmp_path):
 
 
 def test_sections_open_in_two_threads_keep_their_own_nesting(monkeypatch):
-    import threading
-
     stream = io.StringIO()
     monkeypatch.setattr(sys, "stderr", stream)
     inside, leave = threading.Event(), threading.Event()
@@ -179,3 +179,135 @@ def test_sections_open_in_two_threads_keep_their_own_nesting(monkeypatch):
     lines = stream.getvalue().splitlines()
     assert "  a line in main" in lines and "  a line beside" in lines  # each under its own section, one deep
     assert lines[-1].startswith("[2/2] main done in")
+
+
+# ------------------------------------------------------------------------------ the heartbeat and the background
+
+
+def _until(predicate, timeout: float = 5.0) -> None:
+    """Wait until ``predicate()`` holds (failing after ``timeout`` s)."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.005)
+
+
+def _stderr(monkeypatch, heartbeat: float = 0.1) -> io.StringIO:
+    """sys.stderr as a StringIO (read while another thread writes to it; set in the test, as pytest sets its own
+    before each test) and a heartbeat of ``heartbeat`` s."""
+    stream = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+    monkeypatch.setattr(progress, "HEARTBEAT", heartbeat)
+    return stream
+
+
+def test_a_silent_section_says_it_is_still_running_and_a_short_one_says_nothing(monkeypatch):
+    stderr = _stderr(monkeypatch)
+    with progress.section("quick", 1, 2):
+        pass
+    with progress.section("energy by event", 2, 2):
+        _until(lambda: stderr.getvalue().count("still running") >= 3)
+    lines = stderr.getvalue().splitlines()
+    assert lines[0] == "[1/2] quick ..." and lines[1].startswith("[1/2] quick done in")  # no heartbeat
+    assert lines[2] == "[2/2] energy by event ..." and lines[-1].startswith("[2/2] energy by event done in")
+    beats = lines[3:-1]
+    assert beats and all(re.fullmatch(r"  still running: \[2/2\] energy by event \(\d+\.\d s\)", b) for b in beats)
+    seconds = [float(re.search(r"\((\d+\.\d) s\)", b)[1]) for b in beats]
+    assert seconds[0] >= 0.1 and all(b - a >= 0.05 for a, b in zip(seconds, seconds[1:]))  # one a heartbeat, no more
+
+
+def test_a_section_that_prints_gets_no_heartbeat(monkeypatch):
+    stderr = _stderr(monkeypatch, heartbeat=0.3)
+    with progress.section("ride indices", 2, 8):
+        for n in range(20):
+            progress.log(f"line {n}")
+            time.sleep(0.02)
+    assert "still running" not in stderr.getvalue()
+
+
+def test_the_heartbeat_gives_the_bar_s_count(monkeypatch):
+    stderr = _stderr(monkeypatch)
+    with progress.section("design search", 8, 8), progress.section("3 designs a family"):
+        bar = progress.bar(100, "sweep", unit="run", min_interval=0.0)
+        bar.update(3)  # not a tenth: no line of the bar's
+        _until(lambda: "still running" in stderr.getvalue())
+        bar.close()
+    beat = [line for line in stderr.getvalue().splitlines() if "still running" in line][0]
+    assert re.fullmatch(r"    still running: 3 designs a family \(\d+\.\d s; sweep: 3/100 runs\)", beat)
+
+
+def test_quiet_silences_the_heartbeat(monkeypatch):
+    stderr = _stderr(monkeypatch)
+    progress.configure(quiet=True)
+    with progress.section("event figures", 4, 8):
+        time.sleep(0.35)
+    assert stderr.getvalue() == ""
+
+
+def test_no_heartbeat_beside_a_bar_on_a_terminal_and_one_after_it(monkeypatch):
+    stream = Terminal()
+    monkeypatch.setattr(sys, "stderr", stream)
+    monkeypatch.setattr(progress, "HEARTBEAT", 0.05)
+    with progress.section("forward-speed drop", 5, 8):
+        bar = progress.bar(50, "simulate", unit="step")
+        time.sleep(0.3)
+        assert "still running" not in stream.getvalue()  # the bar shows the progress
+        bar.update(50)
+        bar.close()
+        _until(lambda: "still running" in stream.getvalue())
+
+
+def test_a_section_in_the_background_marks_its_lines_and_is_named_while_it_runs(monkeypatch):
+    stderr = _stderr(monkeypatch, heartbeat=60.0)
+    inside, leave = threading.Event(), threading.Event()
+
+    def beside():
+        with progress.section("gain-set study", 1, 3, background=True):
+            with progress.section("8 runs"):
+                bar = progress.bar(8, "sweep", unit="run", min_interval=0.0)
+                bar.update(4)
+                inside.set()
+                leave.wait(5)
+                bar.update(4)
+                bar.close()
+            progress.log("a note")
+
+    worker = threading.Thread(target=beside)
+    worker.start()
+    assert inside.wait(5)
+    with progress.section("ride indices", 2, 3):
+        progress.log("a line of its own")
+        assert progress.current() == "[2/3] ride indices"
+    (line,) = progress.still_running()
+    assert re.fullmatch(r"\[1/3\] gain-set study still running \(sweep: 4/8 runs, \d+\.\d s so far\)", line)
+    leave.set()
+    worker.join(5)
+    assert progress.still_running() == []
+    expected = [
+        r"\[1/3\] gain-set study \.\.\. \(in the background: its lines begin \[1/3\]\)",
+        r"\[1/3\] 8 runs \.\.\.",
+        r"\[1/3\]   sweep: 4/8 runs \(50 %\), .*",
+        r"\[2/3\] ride indices \.\.\.",
+        r"  a line of its own",
+        r"\[2/3\] ride indices done in \d+\.\d s",
+        r"\[1/3\]   sweep: 8/8 runs \(100 %\), \d+\.\d s",
+        r"\[1/3\] 8 runs done in \d+\.\d s",
+        r"\[1/3\] a note",
+        r"\[1/3\] gain-set study done in \d+\.\d s \(in the background\)",
+    ]
+    lines = stderr.getvalue().splitlines()
+    assert len(lines) == len(expected) and all(re.fullmatch(e, s) for e, s in zip(expected, lines)), lines
+
+
+def test_a_section_in_the_background_has_its_heartbeat_under_its_mark(monkeypatch):
+    stderr = _stderr(monkeypatch)
+
+    def beside():
+        with progress.section("gain-set study", 1, 2, background=True):
+            _until(lambda: "still running" in stderr.getvalue())
+
+    worker = threading.Thread(target=beside)
+    worker.start()
+    worker.join(5)
+    beat = [line for line in stderr.getvalue().splitlines() if "still running" in line][0]
+    assert re.fullmatch(r"\[1/2\] still running: gain-set study \(\d+\.\d s\)", beat)

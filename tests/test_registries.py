@@ -81,6 +81,8 @@ def test_every_study_has_its_name_a_title_settings_and_a_run():
     assert [s.name for s in registry.report_studies()] == [s.name for s in registry.STUDIES.values() if s.in_report]
     assert "pareto" in registry.NAMES and not registry.STUDIES["pareto"].in_report
     assert registry.report_studies()[0].beside  # the gain-set study runs beside the others
+    beside = [s.beside for s in registry.report_studies()]
+    assert beside == sorted(beside, reverse=True)  # reproduce starts them first: they lead, for its log's order
 
 
 def test_an_unknown_study_is_refused_with_every_name():

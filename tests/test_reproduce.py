@@ -11,6 +11,7 @@ from mjsusp.study.experiments import (
     ride_index_crossover,
     speed_drop_study,
 )
+from mjsusp.study.registry import report_studies
 
 
 @pytest.mark.slow
@@ -18,8 +19,14 @@ def test_reproduce_quick_writes_its_report(cli, tmp_path):
     result = cli("reproduce", "--quick", "--out", str(tmp_path / "study"))
     assert result.returncode == 0, result.stderr
     log = result.stderr.splitlines()  # not a terminal: each section named as it starts and ends, with its time
-    assert log[0] == "[1/8] gain-set study ..."
-    for number, title in enumerate(("gain-set study", "ride indices", "energy by event"), start=1):
+    assert log[0] == "[1/8] gain-set study ... (in the background: its lines begin [1/8])"
+    titles = dict(enumerate((s.title for s in report_studies()), start=1))
+    starts = [n for line in log for n, t in titles.items() if line.startswith(f"[{n}/8] {t} ...")]
+    ends = [n for line in log for n, t in titles.items() if re.match(rf"\[{n}/8\] {re.escape(t)} done in ", line)]
+    assert starts == list(range(1, 9)) and [n for n in ends if n != 1] == list(range(2, 9))  # the report's order
+    assert any(re.fullmatch(r"\[1/8\] gain-set study done in \d+\.\d s \(in the background\)", line) for line in log)
+    assert any(line.startswith("[1/8]   sweep: ") for line in log)  # the gain-set study's own lines say whose
+    for number, title in enumerate(("ride indices", "energy by event"), start=2):
         assert any(re.fullmatch(rf"\[{number}/8\] {title} done in \d+\.\d s", line) for line in log), title
     assert any(re.fullmatch(r"\[6/8\] engine energy by event done in \d+\.\d s", line) for line in log)
     assert any(line.startswith("[7/8] Table 6.5 and chapter 7 as the truck drives") for line in log)

@@ -48,7 +48,9 @@ class Study:
     """One study: its name (``mjsusp experiment NAME``), its title as it runs, its ``full`` and ``quick`` settings
     (its study function's keyword arguments, or a design search's :class:`~mjsusp.study.pareto_settings.Settings`),
     the function that runs it in a :class:`Session` and returns its report section (Markdown), whether report.md
-    holds it, and whether reproduce runs it in a thread beside the others (``beside``: most of the work)."""
+    holds it, and whether reproduce runs it in a thread beside the others (``beside``: most of the work; reproduce
+    starts it before them, so its section leads the registry for the log to read in order; the log says it runs
+    in the background and its lines begin with its number)."""
 
     name: str
     title: str

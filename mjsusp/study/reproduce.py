@@ -4,11 +4,12 @@ experiment NAME``, one study of it. The studies, their order and their settings 
 
 from __future__ import annotations
 
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from mjsusp.core.progress import log, section
+from mjsusp.core.progress import log, section, still_running
 from mjsusp.sim.lockstep import STOP
 from mjsusp.study.registry import Session, Study, report_studies, study
 from mjsusp.study.sections import errata, gain_tables
@@ -49,9 +50,13 @@ def run_experiment(
 def reproduce(out: Path, quick: bool = False, scheduler: str | None = None, progress: bool | None = None) -> Path:
     """Run every study of the report into ``out`` and write ``out/report.md``; return its path.
 
-    Each study is logged on stderr as it starts and ends, numbered (``[3/8] energy by event ...``). The studies
-    marked ``beside`` (the gain-set study, section 1) run in a thread beside the others, so their lines come among
-    theirs and they end last; the report keeps the sections' order. Parameters as :func:`run_experiment`'s.
+    Each study is logged on stderr as it starts and ends, numbered (``[3/8] energy by event ...``), in the report's
+    order. The studies marked ``beside`` (the gain-set study, section 1) run in a thread beside the others, one
+    after another: the first one's start line comes first, each says it runs in the background, its lines begin
+    with its number (``[1/8]   sweep: 4/8 runs``) and its end line, which comes when it ends, says it ran in the
+    background. When the others are done and it is not, a line says so and how far it has come (``[1/8] gain-set
+    study still running (sweep: 5/8 runs, 2 min 10.0 s so far)``). The report keeps the sections' order.
+    Parameters as :func:`run_experiment`'s.
     """
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
@@ -63,13 +68,17 @@ def reproduce(out: Path, quick: bool = False, scheduler: str | None = None, prog
         with ThreadPoolExecutor(1) as pool:
             # the gain-set study (most of the work) runs beside the others: each one's Python and set-up time is
             # spent while the other's trucks step, so the two cores stay busy
-            beside = {n: pool.submit(_numbered, s, n, total, session) for n, s in numbered if s.beside}
+            opened = threading.Event()
+            beside = pool.submit(_in_background, [(n, s) for n, s in numbered if s.beside], total, session, opened)
             try:
+                opened.wait()  # its start line before the next section's
                 sections |= _the_rest(session, [(n, s) for n, s in numbered if not s.beside], total)
+                for line in still_running():
+                    log(line)
             except BaseException:
                 STOP.set()  # the study beside stops before its next chunk of steps; the pool's end waits for it
                 raise
-            sections |= {n: future.result() for n, future in beside.items()}
+            sections |= beside.result()
     finally:
         STOP.clear()
     header = [
@@ -88,6 +97,22 @@ def _numbered(found: Study, index: int, total: int, session: Session) -> str:
     """Study ``found``'s report section, logged as section ``index`` of ``total``."""
     with section(found.title, index, total):
         return found.run(session)
+
+
+def _in_background(
+    studies: list[tuple[int, Study]], total: int, session: Session, opened: threading.Event
+) -> dict[int, str]:
+    """The report sections of the numbered ``studies`` that run in the background, one after the other, by number;
+    ``opened`` is set once the first one's start line is written (or at once where there is none)."""
+    done: dict[int, str] = {}
+    try:
+        for number, found in studies:
+            with section(found.title, number, total, background=True):
+                opened.set()
+                done[number] = found.run(session)
+    finally:
+        opened.set()
+    return done
 
 
 def _the_rest(session: Session, studies: list[tuple[int, Study]], total: int) -> dict[int, str]:
