@@ -1,6 +1,9 @@
 """Speed of the simulation engine, measured in one run on one machine (figures are ratios measured side by side).
 
-Prints, each against raw ``mj_step`` in the same run (control held, nothing else in the loop):
+Prints first a user's start-up: a 0.01 s ``passive`` simulate as a process of its own against
+``python -c "import numpy, mujoco"`` (goal: at most 4 times), and the first run after an install in the
+constant-speed modes and the complex model (a fresh numba cache: the engine's loop compiled) against the next.
+Then, each against raw ``mj_step`` in the same run (control held, nothing else in the loop):
 
 * one run per mode (``linear``, ``limited``, ``nonlinear``) with full logging (trace, statistics, energy
   ledger), per physics step;
@@ -77,6 +80,33 @@ def raw_step_time(spec: RunSpec, repeat: int, exported: bool, timers: bool = Tru
     return best(loop, repeat) / steps
 
 
+def process_time(command: list[str], repeat: int, env: dict | None = None) -> float:
+    """The shortest wall time of ``command`` as a process of its own over ``repeat`` runs, s."""
+    times = []
+    for _ in range(max(1, repeat)):
+        start = time.perf_counter()
+        subprocess.run(command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def start_up(repeat: int) -> None:
+    """A user's first second: a 0.01 s simulate of a design with no gains against ``import numpy, mujoco``, and the
+    first run's compilation of the engine's loops (a fresh numba cache)."""
+    baseline = process_time([sys.executable, "-c", "import numpy, mujoco"], repeat + 1)
+    with tempfile.TemporaryDirectory() as folder:
+        run = [sys.executable, "-m", "mjsusp.app.cli", "--quiet", "simulate", "--controller", "passive", "--cargo",
+               "0", "--road", "flat", "--duration", "0.01", "--out", folder]  # fmt: skip
+        short = process_time(run, repeat + 1)
+        print(f"\nstart-up: a 0.01 s passive simulate {short:.2f} s against `import numpy, mujoco` {baseline:.2f} s "
+              f"(ratio {short / baseline:.1f}; goal <= 4)")  # fmt: skip
+        for mode in ("limited", "nonlinear"):
+            env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(folder) / f"cache-{mode}")}
+            first = process_time([*run, "--mode", mode], 1, env)
+            again = process_time([*run, "--mode", mode], 1, env)
+            print(f"  first {mode} run after an install (the loop compiled): {first:.1f} s, then {again:.2f} s")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=2)
@@ -85,6 +115,8 @@ def main() -> None:
     args = parser.parse_args()
     print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs; mujoco {mujoco.__version__}, "
           f"numpy {np.__version__}, Python {platform.python_version()}")  # fmt: skip
+
+    start_up(args.repeat)
 
     base = RunSpec(controller="ride_quality_half", cargo=9000.0, road="rough", duration=args.duration)
     simulate(dataclasses.replace(base, duration=0.1), progress=False)  # the compiled kernels loaded once
