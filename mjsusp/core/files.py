@@ -125,3 +125,21 @@ def read_input_bytes(path: str | Path, what: str, limit: int = MAX_INPUT_FILE_BY
 def read_input_text(path: str | Path, what: str, limit: int = MAX_INPUT_FILE_BYTES, encoding: str = "utf-8") -> str:
     """:func:`read_input_bytes` decoded (``UnicodeDecodeError`` propagates for the caller's own message)."""
     return read_input_bytes(path, what, limit).decode(encoding)
+
+
+def read_input_toml(path: str | Path, what: str, limit: int = MAX_INPUT_FILE_BYTES) -> dict:
+    """The TOML input file ``path`` (:func:`read_input_bytes`'s checks) as a table; InputError naming ``what``
+    (``"vehicle file"``, ``"controller file"``) and the path for a missing or unreadable file, text that is not
+    UTF-8, or text that is not TOML."""
+    import tomllib
+
+    try:
+        return tomllib.loads(read_input_text(path, what, limit))
+    except FileNotFoundError:
+        raise InputError(f"{what} not found: {path}") from None
+    except OSError as error:
+        raise InputError(f"cannot read {what} {path}: {error.strerror}") from None
+    except UnicodeDecodeError as error:
+        raise InputError(f"{what} {path} is not TOML text: byte {error.start} is not UTF-8") from None
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(f"{what} {path} is not valid TOML: {error}") from None

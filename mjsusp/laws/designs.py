@@ -64,12 +64,11 @@ and their loop stays one matrix product a step. A scheduled design without integ
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
 from mjsusp.core.errors import InputError
-from mjsusp.core.files import read_input_text
+from mjsusp.core.files import read_input_toml
 from mjsusp.core.resources import controllers_dir
 from mjsusp.laws.design_file import (  # noqa: F401 (the names scripts import from here)
     DEFAULT_DESIGN_CARGO,
@@ -113,14 +112,4 @@ def load_design(name_or_path: str | Path) -> ControllerDesign:
             raise InputError(
                 f"unknown controller {text_name!r}; shipped: {', '.join(shipped_design_names())}, or a .toml file"
             )
-    try:
-        data = tomllib.loads(read_input_text(path, "controller file"))
-    except FileNotFoundError:
-        raise InputError(f"controller file not found: {path}") from None
-    except OSError as error:
-        raise InputError(f"cannot read controller file {path}: {error.strerror}") from None
-    except UnicodeDecodeError as error:
-        raise InputError(f"controller file {path} is not TOML text: byte {error.start} is not UTF-8") from None
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"controller file {path} is not valid TOML: {error}") from None
-    return design_from_dict(data, name=path.stem, source=str(path))
+    return design_from_dict(read_input_toml(path, "controller file"), name=path.stem, source=str(path))

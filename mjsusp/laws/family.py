@@ -201,11 +201,6 @@ class LawFamily:
     variable_damping: bool = False
 
 
-def sensor_column(truck_model: Any, sensor: str, component: int = 0) -> float:
-    """The sensordata column of ``sensor``'s ``component`` in ``truck_model``, as a law's params hold it (a float)."""
-    return float(truck_model.sensors[sensor].start + component)
-
-
 def stacked(arrays: list[LawArrays]) -> tuple[np.ndarray, np.ndarray]:
     """The params and states of a batch's laws as (trucks, width) arrays, each row a truck's, padded with zeros to
     the widest (at least 1 column, so that every row is an array)."""

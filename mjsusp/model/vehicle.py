@@ -19,14 +19,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from mjsusp.core.errors import InputError, shown
-from mjsusp.core.files import read_input_text
+from mjsusp.core.files import read_input_toml
 
 GRAVITY = 9.81  # m/s^2, as in Appendix A
 HORSEPOWER = 745.69987158227022  # W, mechanical horsepower
@@ -674,19 +673,7 @@ def load_vehicle(path: str | Path | None = None) -> Vehicle:
     if path is None:
         return Vehicle()
     path = Path(path)
-    try:
-        text = read_input_text(path, "vehicle file")
-    except FileNotFoundError:
-        raise InputError(f"vehicle file not found: {path}") from None
-    except OSError as error:
-        raise InputError(f"cannot read vehicle file {path}: {error.strerror}") from None
-    except UnicodeDecodeError as error:
-        raise InputError(f"vehicle file {path} is not TOML text: byte {error.start} is not UTF-8") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"vehicle file {path} is not valid TOML: {error}") from None
-    return vehicle_from_dict(data, source=str(path))
+    return vehicle_from_dict(read_input_toml(path, "vehicle file"), source=str(path))
 
 
 def vehicle_to_toml(vehicle: Vehicle) -> str:

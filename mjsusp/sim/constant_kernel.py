@@ -58,7 +58,7 @@ class Laws:
         self.speed, self.dt = float(speed), float(dt)
         tm = truck_models[0]
         self.outputs = np.array([tm.actuator_front, tm.actuator_rear, tm.damper_front, tm.damper_rear], np.int64)
-        self.laws = LawBatch(laws, truck_models, self.dt)
+        self.law_batch = LawBatch(laws, truck_models, self.dt)
         self.slack = bool(slack[0])
         if self.slack:
             self.slack_tires = np.array([tire for tire, *_ in slack[0]], dtype=np.int64)
@@ -74,7 +74,7 @@ class Laws:
         """:func:`command`'s arguments after ``step``, ``sens`` and ``before`` and before ``ctrl`` and ``damping``."""
         return (
             self.columns, self.K, self.K_previous, self.tires, self.roads, self.rates, self.road_of, self.coefficients,
-            self.wheel, self.speed, self.dt, self.laws.arguments(), self.outputs, self.slack, self.slack_tires,
+            self.wheel, self.speed, self.dt, self.law_batch.arguments(), self.outputs, self.slack, self.slack_tires,
             self.hub_columns, self.lift, self.kt, self.preload,
         )  # fmt: skip
 

@@ -137,7 +137,7 @@ class ConstantShare(Share):
 
     def law_ends(self) -> list[dict | None]:
         """What each run's law says of its state now (its family's ``end_summary``; None where it has none)."""
-        return [self.laws.laws.end_summary(n) for n in range(len(self.runs))]
+        return [self.laws.law_batch.end_summary(n) for n in range(len(self.runs))]
 
     def energy_end(self) -> list[float]:
         """Each run's mechanical energy (MuJoCo's potential + kinetic) now, J."""

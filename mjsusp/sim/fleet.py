@@ -17,7 +17,6 @@ import mujoco
 import numpy as np
 
 from mjsusp.laws.batch import LawBatch
-from mjsusp.laws.family import LawArrays
 from mjsusp.model import driving
 from mjsusp.model.mjcf import TruckModel, hub_rest_height
 from mjsusp.sim import kernel as k
@@ -160,10 +159,6 @@ class Fleet:
         for i, data in enumerate(datas):
             self.start(i, data)
         return datas
-
-    def law_arrays(self, i: int) -> LawArrays:
-        """Truck ``i``'s law params and state (views: the kernel's updates of the state are the fleet's)."""
-        return self.law_batch.arrays(i)
 
     def integrators(self, i: int) -> dict[str, list[float]] | None:
         """What truck ``i``'s law says of its state now (its family's ``end_summary``): a law with integral action
