@@ -1,8 +1,10 @@
 """Speed of the simulation engine, measured in one run on one machine (figures are ratios measured side by side).
 
 Prints first a user's start-up: a 0.01 s ``passive`` simulate as a process of its own against
-``python -c "import numpy, mujoco"`` (goal: at most 4 times), and the first run after an install in the
-constant-speed modes and the complex model (a fresh numba cache: the engine's loop compiled) against the next.
+``python -c "import numpy, mujoco"`` (goal: at most 4 times), the same for an LQR design whose gains are in the disk
+cache (``ride_quality_half``, ``limited``), numba's own start beside them (the share of it no change to the package
+removes), and the first run after an install in the constant-speed modes and the complex model (a fresh numba cache:
+the engine's loop compiled) against the next.
 Then, each against raw ``mj_step`` in the same run (control held, nothing else in the loop):
 
 * one run per mode (``linear``, ``limited``, ``nonlinear``) with full logging (trace, statistics, energy
@@ -19,7 +21,8 @@ that model with the timers off (as the engine steps, :func:`mjsusp.sim.native.ti
 run steps (no visual geoms, the package's dampers, ``Euler``: the same trajectory bit for bit, timers off) are
 printed beside it, and each ratio against the exported model with its timers off too. Each figure is the best
 of ``--repeat`` tries; ``--short`` leaves out the last two (minutes); reproduce's line gives its CPU time too.
-Usage: ``python scripts/bench.py [--repeat 2] [--duration 10] [--short]``.
+Usage: ``python scripts/bench.py [--repeat 2] [--duration 10] [--short | --startup]`` (``--startup``: the start-up
+only).
 """
 
 from __future__ import annotations
@@ -90,16 +93,47 @@ def process_time(command: list[str], repeat: int, env: dict | None = None) -> fl
     return min(times)
 
 
+#: The least a command that runs compiled code does: numba imported and one function loaded from its cache.
+NUMBA_START = """import numpy, mujoco
+from numba import njit
+
+
+@njit(cache=True)
+def one(x):
+    return x + 1.0
+
+
+one(1.0)
+"""
+
+
+def simulate_command(folder: str, controller: str, *more: str) -> list[str]:
+    """``mjsusp --quiet simulate`` of 0.01 s on the flat road with no cargo, writing into ``folder``."""
+    return [sys.executable, "-m", "mjsusp.app.cli", "--quiet", "simulate", "--controller", controller, "--cargo", "0",
+            "--road", "flat", "--duration", "0.01", "--out", folder, *more]  # fmt: skip
+
+
 def start_up(repeat: int) -> None:
-    """A user's first second: a 0.01 s simulate of a design with no gains against ``import numpy, mujoco``, and the
-    first run's compilation of the engine's loops (a fresh numba cache)."""
+    """A user's first second: a 0.01 s simulate of a design with no gains, and of an LQR design whose gains are in
+    the disk cache (:mod:`mjsusp.design.gain_cache`), against ``import numpy, mujoco``; beside them numba's own start
+    (its import and one function from its cache, which every run pays); and the first run's compilation of the
+    engine's loops (a fresh numba cache)."""
     baseline = process_time([sys.executable, "-c", "import numpy, mujoco"], repeat + 1)
     with tempfile.TemporaryDirectory() as folder:
-        run = [sys.executable, "-m", "mjsusp.app.cli", "--quiet", "simulate", "--controller", "passive", "--cargo",
-               "0", "--road", "flat", "--duration", "0.01", "--out", folder]  # fmt: skip
+        run = simulate_command(folder, "passive")
         short = process_time(run, repeat + 1)
         print(f"\nstart-up: a 0.01 s passive simulate {short:.2f} s against `import numpy, mujoco` {baseline:.2f} s "
               f"(ratio {short / baseline:.1f}; goal <= 4)")  # fmt: skip
+        cached = simulate_command(folder, "ride_quality_half", "--mode", "limited")
+        subprocess.run(cached, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # the gains kept
+        lqr = process_time(cached, repeat + 1)
+        print(f"  ride_quality_half, limited (its gains from the disk cache): {lqr:.2f} s (ratio {lqr / baseline:.1f})")
+        floor = Path(folder) / "numba_start.py"
+        floor.write_text(NUMBA_START)
+        subprocess.run([sys.executable, str(floor)], check=True)  # numba's cache filled
+        numba_start = process_time([sys.executable, str(floor)], repeat + 1)
+        print(f"  of which numba's own start (its import and one function from its cache): {numba_start:.2f} s "
+              f"(ratio {numba_start / baseline:.1f})")  # fmt: skip
         for mode in ("limited", "nonlinear"):
             env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(folder) / f"cache-{mode}")}
             first = process_time([*run, "--mode", mode], 1, env)
@@ -107,19 +141,40 @@ def start_up(repeat: int) -> None:
             print(f"  first {mode} run after an install (the loop compiled): {first:.1f} s, then {again:.2f} s")
 
 
+def preview_speed(base: RunSpec, raws: dict[str, float], repeat: int) -> None:
+    """A road-preview run against the same design without preview, per physics step, timed in turns: the 6 m
+    sensor's 98 points read and weighed every step (goal: at least 0.8 of the run without preview's speed)."""
+    print("\nroad preview (the 6 m sensor, 98 points a step) against the same design without it, per physics step:")
+    pairs = (
+        ("linear", "ride_quality_half", "ride_quality_half_preview"),
+        ("nonlinear", "ride_quality_half_levelled", "ride_quality_half_levelled_preview"),
+    )
+    for mode, plain, ahead in pairs:
+        specs = [dataclasses.replace(base, mode=mode, controller=name) for name in (plain, ahead)]
+        simulate(dataclasses.replace(specs[1], duration=0.1), progress=False)  # its gains and arrays once
+        times = [best(lambda spec=spec: simulate(spec, progress=False), repeat) / spec.nstep for spec in specs]
+        print(f"  {mode:<9} {plain} {times[0] * 1e6:5.2f} us, {ahead} {times[1] * 1e6:5.2f} us: "
+              f"{times[0] / times[1]:.2f} of its speed (goal >= 0.8); "
+              f"ratio to raw mj_step {raws[mode] / times[1]:.2f}")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--duration", type=float, default=10.0, help="s of simulated time per single run")
     parser.add_argument("--short", action="store_true", help="leave out the gain study and reproduce (minutes)")
+    parser.add_argument("--startup", action="store_true", help="the start-up section only")
     args = parser.parse_args()
     print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs; mujoco {mujoco.__version__}, "
           f"numpy {np.__version__}, Python {platform.python_version()}")  # fmt: skip
 
     start_up(args.repeat)
+    if args.startup:
+        return
 
     base = RunSpec(controller="ride_quality_half", cargo=9000.0, road="rough", duration=args.duration)
-    simulate(dataclasses.replace(base, duration=0.1), progress=False)  # the compiled kernels loaded once
+    for mode in ("linear", "limited", "nonlinear"):  # the compiled loops loaded once, before any is timed
+        simulate(dataclasses.replace(base, duration=0.1, mode=mode), progress=False)
     print(f"\none run with full logging ({args.duration:g} s, 1 ms), per physics step, against raw mj_step of the "
           "exported model (`mjsusp mjcf`) and of the run's own model:")  # fmt: skip
     modes = ("linear", "limited", "nonlinear")
@@ -135,6 +190,8 @@ def main() -> None:
         run = best(lambda spec=spec: simulate(spec, progress=False), args.repeat) / spec.nstep
         print(f"  {mode:<9} raw {raw * 1e6:5.2f} us (timers off {bare[mode] * 1e6:5.2f}, own model {own * 1e6:5.2f}), "
               f"run {run * 1e6:5.2f} us   ratio {raw / run:.2f} ({bare[mode] / run:.2f} timers off)")  # fmt: skip
+
+    preview_speed(base, raws, args.repeat)
 
     print("\nthe complex model batched (runs of 4 s, prepared beforehand), per truck-step, against raw mj_step:")
     for n in (1, 8, 32, 128):

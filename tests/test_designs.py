@@ -19,10 +19,17 @@ EXPECTED = {
 LEVELLED = {f"{name}_levelled" for name in EXPECTED - {"passive"}}
 #: the semi-active design (tests/test_skyhook.py)
 SEMI_ACTIVE = {"skyhook"}
+#: the road-preview designs and their wheelbase-only twins (tests/test_preview.py)
+PREVIEW = {
+    f"{weights}_half{levelled}_{kind}"
+    for weights in ("ride_quality", "road_holding")
+    for levelled in ("", "_levelled")
+    for kind in ("preview", "wheelbase")
+}
 
 
 def test_shipped_designs_are_the_fixed_names():
-    assert set(shipped_design_names()) == EXPECTED | LEVELLED | SEMI_ACTIVE
+    assert set(shipped_design_names()) == EXPECTED | LEVELLED | SEMI_ACTIVE | PREVIEW
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED - {"passive"}))

@@ -22,6 +22,8 @@ RUNS = [
         ("passive", MODES),
         ("skyhook", MODES),
         ("ride_quality_half_levelled", ("nonlinear",)),
+        ("ride_quality_half_preview", ("linear",)),
+        ("ride_quality_half_levelled_preview", ("nonlinear",)),
     )
     for mode in modes
 ]
@@ -94,7 +96,7 @@ def _expand_key_cell(cell: str, meaning: str, columns: list[str]) -> list[str]:
 def _applies(modes_cell: str, design, mode: str) -> bool:
     """Whether a key whose modes cell is ``modes_cell`` belongs to a run of ``design`` in ``mode``."""
     words = [word.strip() for word in modes_cell.replace("`", "").split(",")]
-    known = {"all", "const.", *MODES, "integral action", "skyhook"}
+    known = {"all", "const.", *MODES, "integral action", "skyhook", "preview"}
     assert set(words) <= known, f"docs/design.md section 7: unknown modes cell {modes_cell!r}"
     named = [word for word in words if word in ("all", "const.", *MODES)]
     in_mode = not named or any(
@@ -103,6 +105,8 @@ def _applies(modes_cell: str, design, mode: str) -> bool:
     if "integral action" in words and design.integral is None:
         return False
     if "skyhook" in words and design.approach != "skyhook":
+        return False
+    if "preview" in words and design.preview is None:
         return False
     return in_mode
 

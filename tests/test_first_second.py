@@ -1,29 +1,223 @@
-"""A user's first second: a short run of a design with no gains to compute imports neither python-control nor
-matplotlib nor dm_control (the package records their versions from their installed metadata)."""
+"""A user's first second: a short run of a design with no gains to compute, or of an LQR design whose gains are in the
+disk cache, imports neither python-control nor matplotlib nor dm_control nor scipy.signal (the package records their
+versions from their installed metadata; the gains and the Wk filter's sections come back from the disk cache digit for
+digit, and the Wk filter runs as scipy's ``sosfilt`` recurrence compiled)."""
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from importlib import metadata
 
+import numpy as np
 import pytest
 
 from mjsusp.sim.output import versions
 
+#: What a short run must not load: each takes from ~0.7 s (scipy.signal) to ~1.1 s (python-control) to import.
+HEAVY = ("control", "matplotlib", "dm_control", "scipy.signal")
 
-@pytest.mark.parametrize("mode", ["limited", "nonlinear"])
-def test_a_short_passive_run_loads_no_python_control_matplotlib_or_dm_control(tmp_path, mode):
+
+def _probe(controller: str, mode: str, out) -> tuple[int, list[str]]:
+    """A 0.01 s simulate in a fresh interpreter: its exit code and which of ``HEAVY`` it loaded."""
     probe = (
-        "import sys; from mjsusp.app.cli import main\n"
-        f"code = main(['simulate', '--controller', 'passive', '--cargo', '0', '--road', 'flat', '--mode', '{mode}',"
-        f" '--duration', '0.01', '--out', r'{tmp_path / 'run'}'])\n"
-        "heavy = sorted(m for m in ('control', 'matplotlib', 'dm_control') if m in sys.modules)\n"
-        "print('HEAVY', code, heavy, file=sys.stderr)"
+        "import json, sys; from mjsusp.app.cli import main\n"
+        f"code = main(['--quiet', 'simulate', '--controller', '{controller}', '--cargo', '0', '--road', 'flat',"
+        f" '--mode', '{mode}', '--duration', '0.01', '--out', r'{out}'])\n"
+        f"heavy = sorted(m for m in {HEAVY!r} if m in sys.modules)\n"
+        "print('HEAVY', json.dumps([code, heavy]), file=sys.stderr)"
     )
     result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=300)
-    assert "HEAVY 0 []" in result.stderr, result.stderr
+    lines = [line for line in result.stderr.splitlines() if line.startswith("HEAVY ")]
+    assert lines, result.stderr
+    code, heavy = json.loads(lines[-1][len("HEAVY ") :])
+    return code, heavy
+
+
+@pytest.fixture(scope="module")
+def primed(tmp_path_factory):
+    """The session's cache holds what a first run keeps: ride_quality_half's gains and the Wk filter at 1 kHz (the
+    run that keeps them loads python-control and scipy.signal once); the folder that run wrote."""
+    out = tmp_path_factory.mktemp("primed") / "run"
+    code, heavy = _probe("ride_quality_half", "limited", out)
+    assert code == 0
+    return out
+
+
+@pytest.mark.parametrize("mode", ["limited", "nonlinear"])
+def test_a_short_passive_run_loads_no_python_control_matplotlib_dm_control_or_scipy_signal(primed, tmp_path, mode):
+    assert _probe("passive", mode, tmp_path / "run") == (0, [])
     assert (tmp_path / "run" / "summary.json").is_file()
+
+
+def test_a_short_run_of_a_cached_lqr_design_loads_none_of_them_and_writes_the_same_files(primed, tmp_path):
+    """ride_quality_half's gains from the disk cache: nothing heavy loaded, and the trace and summary of the run
+    that designed them, byte for byte."""
+    assert _probe("ride_quality_half", "limited", tmp_path / "run") == (0, [])
+    for name in ("trace.csv", "summary.json"):
+        assert (tmp_path / "run" / name).read_bytes() == (primed / name).read_bytes(), name
+
+
+# ---------------------------------------------------------------------------------------------- the Wk filter
+
+
+def _chunked(sosfilt, sos, x, cuts):
+    """``x`` through ``sosfilt`` in the chunks ``cuts`` gives, the state carried over."""
+    state = np.zeros((sos.shape[0], 2))
+    parts = []
+    for start, stop in zip([0, *cuts], [*cuts, x.size]):
+        y, state = sosfilt(sos, x[start:stop], zi=state)
+        parts.append(y)
+    return np.concatenate(parts), state
+
+
+@pytest.mark.parametrize("fs, prewarp", [(100.0, True), (100.0, False), (250.0, True), (1000.0, True), (1e4, True)])
+def test_the_compiled_sosfilt_is_scipys_on_the_wk_filter(fs, prewarp):
+    from scipy import signal
+
+    from mjsusp.model.iso2631 import sosfilt, wk_filter, wk_sos
+
+    rng = np.random.default_rng(int(fs))
+    x = rng.normal(size=5000) * 3.0 + np.sin(np.arange(5000) * 0.01)
+    sos = wk_sos(fs, prewarp)
+    expected = signal.sosfilt(sos, x)
+    scale = np.max(np.abs(expected))
+    np.testing.assert_allclose(sosfilt(sos, x)[0], expected, rtol=1e-12, atol=1e-12 * scale)
+    np.testing.assert_allclose(wk_filter(x, fs, prewarp), expected, rtol=1e-12, atol=1e-12 * scale)
+    whole, state = sosfilt(sos, x)
+    zi = signal.sosfilt_zi(sos) * 0.3  # a state not at rest, as a later chunk starts
+    ours, ours_state = sosfilt(sos, x, zi=zi)
+    theirs, theirs_state = signal.sosfilt(sos, x, zi=zi)
+    np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=1e-12 * np.max(np.abs(theirs)))
+    np.testing.assert_allclose(ours_state, theirs_state, rtol=1e-12, atol=1e-12 * np.max(np.abs(theirs_state)))
+    chunked, chunked_state = _chunked(sosfilt, sos, x, [1, 4096, 4097, 4999])  # the recorder's chunks: same digits
+    np.testing.assert_array_equal(chunked, whole)
+    np.testing.assert_array_equal(chunked_state, state)
+
+
+def test_the_compiled_sosfilt_is_scipys_on_other_filters_and_leaves_its_inputs_alone():
+    from scipy import signal
+
+    from mjsusp.model.iso2631 import sosfilt
+
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=3000)
+    for sos in (signal.butter(6, 0.1, output="sos"), signal.cheby1(4, 1.0, [0.05, 0.3], "bandpass", output="sos")):
+        expected = signal.sosfilt(sos, x)
+        np.testing.assert_allclose(sosfilt(sos, x)[0], expected, rtol=1e-12, atol=1e-12 * np.max(np.abs(expected)))
+    zi, copy = np.ones((sos.shape[0], 2)), x.copy()
+    sosfilt(sos, x, zi=zi)
+    assert np.all(zi == 1.0) and np.array_equal(x, copy)
+    assert sosfilt(sos, np.array([]))[0].size == 0
+    unnormalised = sos.copy()
+    unnormalised[:, 3] = 2.0
+    for bad in (np.ones((2, 5)), unnormalised):  # not sections; a0 != 1
+        with pytest.raises(ValueError):
+            sosfilt(bad, x)
+    with pytest.raises(ValueError):
+        sosfilt(sos, x, zi=np.zeros((1, 2)))
+
+
+def test_the_wk_sections_come_back_from_the_disk_cache_digit_for_digit(tmp_path, monkeypatch):
+    from mjsusp.model import iso2631
+
+    monkeypatch.setenv("MJSUSP_CACHE", str(tmp_path))
+    sos = iso2631._sos.__wrapped__  # past the in-process memo: the disk each time
+    designed = iso2631._designed_sos(1000.0, True, iso2631.WK, True)
+    first = sos(1000.0, True, iso2631.WK)
+    assert len(list(tmp_path.glob("wk-*.json"))) == 1
+    again = sos(1000.0, True, iso2631.WK)
+    np.testing.assert_array_equal(first, designed)
+    np.testing.assert_array_equal(again, designed)
+    sos(100.0, True, iso2631.WK)
+    sos(1000.0, False, iso2631.WK)
+    assert len(list(tmp_path.glob("wk-*.json"))) == 3  # each rate and prewarp its own entry
+    key = iso2631._sos_key(1000.0, True, iso2631.WK)
+    for damaged in ("{truncated", "[[1, 2, 3]]", json.dumps([[0.0] * 6] * 4), json.dumps([[0.0] * 6] * 3)):
+        (tmp_path / f"wk-{key}.json").write_text(damaged)  # not whole: designed again, and kept again
+        np.testing.assert_array_equal(sos(1000.0, True, iso2631.WK), designed)
+        assert json.loads((tmp_path / f"wk-{key}.json").read_text()) == designed.tolist()
+
+
+# ------------------------------------------------------------------------------------------ the gain cache
+
+
+@pytest.mark.parametrize(
+    "approach, weights, cargo, variant, plant, integral",
+    [
+        ("half", "ride_quality", 18000.0, "physical", "standard", None),
+        ("quarter", "road_holding", 4500.0, "thesis", "standard", None),
+        ("half", "ride_quality", 9000.0, "physical", "driving", (0.4, 0.4)),
+        ("quarter", "heavily_road_holding", 0.0, "physical", "driving", (160.0, 160.0)),
+    ],
+)
+def test_gains_from_the_disk_cache_are_the_designed_ones(tmp_path, monkeypatch, approach, weights, cargo, variant,
+                                                         plant, integral):  # fmt: skip
+    from mjsusp.design.gain_cache import cached_design_gains
+    from mjsusp.design.lqr import design_gains
+
+    monkeypatch.setenv("MJSUSP_CACHE", str(tmp_path))
+    designed = design_gains(approach, weights, cargo, variant, plant=plant, integral=integral)
+    first = cached_design_gains(approach, weights, cargo, variant, None, plant, integral)
+    kept = cached_design_gains(approach, weights, cargo, variant, None, plant, integral)
+    assert first.designs and kept.designs == ()  # designed the first time, read back the second
+    for gains in (first, kept):
+        for field in ("approach", "weights", "cargo", "variant", "plant", "speed"):
+            assert getattr(gains, field) == getattr(designed, field), field
+        np.testing.assert_array_equal(gains.front, designed.front)
+        np.testing.assert_array_equal(gains.rear, designed.rear)
+        np.testing.assert_array_equal(gains.integral_gain(), designed.integral_gain())
+        assert (gains.integral is None) == (designed.integral is None)
+        assert gains.as_dict() == designed.as_dict()
+
+
+def test_a_design_and_mjsusp_gains_share_the_cache_and_a_damaged_entry_is_designed_again(tmp_path, monkeypatch):
+    from mjsusp.design.gain_cache import cached_design_gains, cached_gains, cached_schedule, gains_key
+    from mjsusp.design.lqr import default_integral_weights, design_gains, gain_schedule
+    from mjsusp.design.weights import WeightSet, weight_set
+
+    monkeypatch.setenv("MJSUSP_CACHE", str(tmp_path))
+    record = cached_gains("half", "ride_quality", 18000.0, "physical", None, "driving", True)
+    assert record == design_gains("half", "ride_quality", 18000.0, plant="driving", integral=True).as_dict()
+    named = weight_set("half", "ride_quality")
+    integral = default_integral_weights(named)
+    assert gains_key("half", named, 18000.0, "physical", None, "driving", integral) == gains_key(
+        "half", "ride_quality", 18000.0, "physical", None, "driving", True
+    )
+    assert len(list(tmp_path.glob("gains-*.json"))) == 1
+    own = WeightSet("mine", "half", (1.0, 5.0), (1.0,) * 8)  # a design file's own table: keyed by its values
+    renamed = WeightSet("other", "half", (1.0, 5.0), (1.0,) * 8)
+    assert gains_key("half", own, 9000.0, "physical", None) != gains_key("half", renamed, 9000.0, "physical", None)
+    assert gains_key("half", own, 9000.0, "physical", None) != gains_key("half", own, 9000.5, "physical", None)
+    (path,) = tmp_path.glob("gains-*.json")
+    whole = json.loads(path.read_text())
+    for damaged in ({**whole, "front": whole["front"][:7]}, {**whole, "integral": None}, {"front": [], "rear": []}):
+        path.write_text(json.dumps(damaged))
+        gains = cached_design_gains("half", named, 18000.0, "physical", None, "driving", integral)
+        assert gains.designs and gains.as_dict() == whole  # designed again, and kept again
+        assert json.loads(path.read_text()) == whole
+    cargos = (0.0, 9000.0, 18000.0)
+    schedule = cached_schedule("quarter", "ride_quality", "physical", None, "driving", True, cargos)
+    expected = gain_schedule("quarter", "ride_quality", plant="driving", integral=True, cargos=cargos)
+    for cargo in (0.0, 3000.0, 13000.0, 20000.0):
+        for ours, theirs in zip(schedule.rows(cargo), expected.rows(cargo)):
+            np.testing.assert_array_equal(ours, theirs)
+
+
+def test_a_shipped_design_takes_its_gains_from_the_disk_cache(tmp_path, monkeypatch):
+    from mjsusp.design.lqr import design_gains
+    from mjsusp.laws import design_file
+    from mjsusp.laws.designs import load_design
+
+    monkeypatch.setenv("MJSUSP_CACHE", str(tmp_path))
+    design_file._cached_gains.cache_clear()
+    try:
+        gains = load_design("ride_quality_half").gains()
+        assert len(list(tmp_path.glob("gains-*.json"))) == 1
+        np.testing.assert_array_equal(gains.front, design_gains("half", "ride_quality", 18000.0).front)
+    finally:
+        design_file._cached_gains.cache_clear()
 
 
 def test_the_versions_a_summary_records_are_the_installed_ones():

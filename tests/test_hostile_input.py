@@ -293,12 +293,12 @@ def test_every_field_of_a_run_changes_its_key():
 
 def test_runs_stored_before_the_engine_commands_keep_their_keys():
     """A run without engine commands keys as it did before they were keyed (old sweeps resume); so does a design
-    without a semi-active rule or parameters of its own (its ``skyhook`` and ``parameters`` fields enter a key only
-    when set)."""
+    without a semi-active rule, parameters of its own or road preview (its ``skyhook``, ``parameters`` and
+    ``preview`` fields enter a key only when set)."""
     spec = RunSpec()
     old = {
         "controller": {
-            k: v for k, v in dataclasses.asdict(spec.design()).items() if k not in ("skyhook", "parameters")
+            k: v for k, v in dataclasses.asdict(spec.design()).items() if k not in ("skyhook", "parameters", "preview")
         },
         "cargo": spec.cargo,
         "road": spec.road,

@@ -167,12 +167,12 @@ def test_a_law_batch_carries_each_trucks_law_and_one_trucks_rows_are_its_own():
     ns = runs[0].truck_model.model.nsensordata
     now, before = generator.normal(size=ns), generator.normal(size=ns)
     laws = batch.arguments()
-    out = truck_law(laws, 0, 0, 0.001, now, before, 0.01, -0.02, 0.1, 0.2)
+    out = truck_law(laws, 0, 0, 0.001, now, before, 0.01, -0.02, 0.1, 0.2, 0.0)
     assert batch.road[0, 0].tolist() == [0.01, -0.02, 0.1, 0.2] and out[0] == out[1] == 0.0
     column = int(batch.params[0, passive.VELOCITY_F])
     assert out[2] == passive_damper(batch.params[0, passive.K_NOW_F], batch.params[0, passive.K_BEFORE_F],
                                     now[column], before[column])  # fmt: skip
-    lqr_out = truck_law(laws, 1, 0, 0.001, now, before, 0.0, 0.0, 0.0, 0.0)
+    lqr_out = truck_law(laws, 1, 0, 0.001, now, before, 0.0, 0.0, 0.0, 0.0, 0.0)
     law = runs[1].law  # the LQR's force is its law's product on the sensors (the road at 0: its terms alone)
     rows = [runs[1].truck_model.actuator_front, runs[1].truck_model.actuator_rear]
     expected = (

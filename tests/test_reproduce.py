@@ -19,18 +19,19 @@ def test_reproduce_quick_writes_its_report(cli, tmp_path):
     result = cli("reproduce", "--quick", "--out", str(tmp_path / "study"))
     assert result.returncode == 0, result.stderr
     log = result.stderr.splitlines()  # not a terminal: each section named as it starts and ends, with its time
-    assert log[0] == "[1/8] gain-set study ... (in the background: its lines begin [1/8])"
+    assert log[0] == "[1/9] gain-set study ... (in the background: its lines begin [1/9])"
     titles = dict(enumerate((s.title for s in report_studies()), start=1))
-    starts = [n for line in log for n, t in titles.items() if line.startswith(f"[{n}/8] {t} ...")]
-    ends = [n for line in log for n, t in titles.items() if re.match(rf"\[{n}/8\] {re.escape(t)} done in ", line)]
+    starts = [n for line in log for n, t in titles.items() if line.startswith(f"[{n}/9] {t} ...")]
+    ends = [n for line in log for n, t in titles.items() if re.match(rf"\[{n}/9\] {re.escape(t)} done in ", line)]
     assert starts == list(range(1, 9)) and [n for n in ends if n != 1] == list(range(2, 9))  # the report's order
-    assert any(re.fullmatch(r"\[1/8\] gain-set study done in \d+\.\d s \(in the background\)", line) for line in log)
-    assert any(line.startswith("[1/8]   sweep: ") for line in log)  # the gain-set study's own lines say whose
+    assert any(re.fullmatch(r"\[1/9\] gain-set study done in \d+\.\d s \(in the background\)", line) for line in log)
+    assert any(line.startswith("[1/9]   sweep: ") for line in log)  # the gain-set study's own lines say whose
     for number, title in enumerate(("ride indices", "energy by event"), start=2):
-        assert any(re.fullmatch(rf"\[{number}/8\] {title} done in \d+\.\d s", line) for line in log), title
-    assert any(re.fullmatch(r"\[6/8\] engine energy by event done in \d+\.\d s", line) for line in log)
-    assert any(line.startswith("[7/8] Table 6.5 and chapter 7 as the truck drives") for line in log)
-    assert any(re.fullmatch(r"\[8/8\] what active suspension can achieve done in \d+\.\d s", line) for line in log)
+        assert any(re.fullmatch(rf"\[{number}/9\] {title} done in \d+\.\d s", line) for line in log), title
+    assert any(re.fullmatch(r"\[6/9\] engine energy by event done in \d+\.\d s", line) for line in log)
+    assert any(line.startswith("[7/9] Table 6.5 and chapter 7 as the truck drives") for line in log)
+    assert any(re.fullmatch(r"\[8/9\] what active suspension can achieve done in \d+\.\d s", line) for line in log)
+    assert any(re.fullmatch(r"\[9/9\] what preview buys done in \d+\.\d s", line) for line in log)
     assert any(re.match(r"    simulate: [\d,]+/[\d,]+ steps \(\d+ %\)", line) for line in log)  # a bar, as lines
     report = (tmp_path / "study" / "report.md").read_text()
     for heading in (
@@ -42,6 +43,7 @@ def test_reproduce_quick_writes_its_report(cli, tmp_path):
         "3f. Chapter 7 in the complex model",
         "3g. Table 6.5 and chapter 7 for the truck as it drives",
         "3h. What active suspension can achieve",
+        "3i. What preview buys",
         "Table 6.2",
         "Errata",
     ):
@@ -61,6 +63,8 @@ def test_reproduce_quick_writes_its_report(cli, tmp_path):
         "levelled/engine_by_event_driving.csv",
         "achievable/targets.csv",
         "achievable/search/pareto.png",
+        "preview/preview.csv",
+        "preview/preview.png",
     ):
         assert (tmp_path / "study" / name).exists(), name
 

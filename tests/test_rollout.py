@@ -172,7 +172,9 @@ def test_rear_wheel_meets_the_road_a_wheelbase_later():
 
 def test_liftoff_only_in_limited_and_nonlinear_modes():
     x = np.arange(0.0, 400.0, 0.05)
-    bump = 0.15 * (1 - np.cos(np.pi * (x - 100.0))) * ((x > 100.0) & (x < 102.0))  # 0.3 m high, 2 m long
+    # 0.2 m high, 2 m long: a 0.3 m one is refused in the complex model (its slope turns by 25° within a wheel's
+    # diameter: docs/design.md, "Sharp edges")
+    bump = 0.1 * (1 - np.cos(np.pi * (x - 100.0))) * ((x > 100.0) & (x < 102.0))
     bumpy = Road("bump", bump)
     linear = simulate(RunSpec(controller="passive", cargo=0.0, road=bumpy, duration=15.0, mode="linear"))
     assert linear.summary["tire_force_min"]["front"] < 0
@@ -180,8 +182,8 @@ def test_liftoff_only_in_limited_and_nonlinear_modes():
         result = simulate(RunSpec(controller="passive", cargo=0.0, road=bumpy, duration=15.0, mode=mode))
         assert result.summary["liftoff_time"]["front"] > 0
         assert result.summary["tire_force_min"]["front"] == 0.0
-    # the constant-speed ledger closes to 0.5 % even over this bump; the complex one, whose tire acts along
-    # the normal of a road that tilts by up to 25° within 5 cm cells, to 1 %
+    # the constant-speed ledger closes to 0.5 % even over this bump (measured 0.14 %); the complex one, whose tire
+    # acts along the normal of a road that tilts by up to 17° within 5 cm cells, to 1 % (measured 0.32 %)
     assert abs(result.summary["energy"]["balance_residual"]) < 0.01
     limited = simulate(RunSpec(controller="passive", cargo=0.0, road=bumpy, duration=15.0, mode="limited"))
     assert abs(limited.summary["energy"]["balance_residual"]) < 0.005

@@ -263,16 +263,17 @@ def test_results_end_with_comfort_and_pitch_stability_and_warn_once_a_design(tmp
     ]
     rows = run_sweep(specs, tmp_path, progress=False)
     columns = header(tmp_path / "results.csv")
-    assert tuple(columns[:8]) == IDENTITY_COLUMNS and tuple(columns[-2:]) == TRAILING_COLUMNS
+    assert tuple(columns[:8]) == IDENTITY_COLUMNS and tuple(columns[-len(TRAILING_COLUMNS) :]) == TRAILING_COLUMNS
     before: list[str] = []  # the columns as they were: the union of the rows without the two, in their order
     for row in rows:
         before += [name for name in row if name not in before and name not in TRAILING_COLUMNS]
-    assert columns[:-2] == before and "performance_index" in before
+    assert columns[: -len(TRAILING_COLUMNS)] == before and "performance_index" in before
     table = read(tmp_path / "results.csv")
     store = Store(tmp_path)
     for spec, line in zip(specs, table):
         summary = store.get(run_key(spec))["summary"]
         assert float(line["comfort"]) == pytest.approx(summary["comfort"], rel=1e-12) and summary["comfort"] > 0
+        assert line["cost"] == ("" if summary["cost"] is None else repr(summary["cost"]))
     assert [line["pitch_stability"] for line in table] == ["True", "True", "False", "False", ""]
     warnings = [line for line in capsys.readouterr().err.splitlines() if "pitch" in line]
     assert warnings == [
@@ -292,7 +293,7 @@ def test_runs_stored_without_the_new_columns_get_them_from_their_summary(tmp_pat
     capsys.readouterr()
     (row,) = run_sweep(specs, tmp_path, progress=False)
     assert row["comfort"] == entry["summary"]["comfort"] and row["pitch_stability"] is False
-    assert tuple(header(tmp_path / "results.csv")[-2:]) == TRAILING_COLUMNS
+    assert tuple(header(tmp_path / "results.csv")[-len(TRAILING_COLUMNS) :]) == TRAILING_COLUMNS
     assert "ride_quality_quarter cannot hold the truck up in pitch" in capsys.readouterr().err  # stored runs too
 
 

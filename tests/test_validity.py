@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import DATA
 
-from mjsusp.core.errors import SimulationDiverged
+from mjsusp.core.errors import InputError, SimulationDiverged
 from mjsusp.model import driving
 from mjsusp.model.mjcf import hub_rest_height
 from mjsusp.model.road import Road
@@ -33,21 +33,34 @@ STEPS = {1.0: DATA / "road_step_1m.csv", 2.0: DATA / "road_step_2m.csv"}
 
 
 @pytest.mark.parametrize("height", sorted(STEPS))
-@pytest.mark.parametrize("mode", ["nonlinear", "limited"])
-def test_a_step_in_the_road_leaves_the_envelope(height, mode):
-    # Without the envelope both ran on (passive, empty, 8 s): over the 1 m step the truck turned 400° (nonlinear)
-    # and 434° (limited) in pitch with tires compressed 1.0 m; over the 2 m step its hubs rose 53-59 m.
-    spec = RunSpec(controller="passive", road=str(STEPS[height]), speed=20.0, duration=4.0, mode=mode)
+def test_a_step_in_the_road_leaves_the_envelope_at_constant_speed(height):
+    # Without the envelope both ran on (passive, empty, 8 s): over the 1 m step the truck turned 434° (limited) in
+    # pitch with tires compressed 1.0 m; over the 2 m step its hubs rose 53-59 m. The tire envelops the step (a
+    # rigid ring rolling onto it: docs/design.md, "Sharp edges"), so it meets the wall one wheel radius early.
+    spec = RunSpec(controller="passive", road=str(STEPS[height]), speed=20.0, duration=4.0, mode="limited")
     with pytest.raises(
-        SimulationDiverged, match=r"at t = 2\.8\d+ s: front tire compression = 0\.\d+ m, beyond"
+        SimulationDiverged, match=r"at t = 2\.79\d+ s: front tire compression = 0\.\d+ m, beyond"
     ) as info:
         simulate(spec)
     assert f"wheel's radius {RADIUS:g} m" in str(info.value)
     assert "validity envelope" in str(info.value)
 
 
-@pytest.mark.parametrize("height, mode", [(2.0, "nonlinear"), (1.0, "limited")])
-def test_the_command_line_exits_3_over_a_step(cli, tmp_path, height, mode):
+@pytest.mark.parametrize("height", sorted(STEPS))
+def test_the_complex_model_refuses_a_step_its_tire_cannot_take(height):
+    """In the complex model (8 s over the 1 m step the truck turned 400° in pitch), the step is refused before the
+    run, naming its place: the point contact's deflection would jump there without work (docs/design.md, "Sharp
+    edges")."""
+    spec = RunSpec(controller="passive", road=str(STEPS[height]), speed=20.0, duration=4.0, mode="nonlinear")
+    with pytest.raises(InputError, match=r"has an edge the complex model's tire cannot take at x = 59\.\d+ m"):
+        simulate(spec)
+
+
+@pytest.mark.parametrize(("height", "mode", "code", "words"), [
+    (2.0, "nonlinear", 2, "has an edge the complex model's tire cannot take"),
+    (1.0, "limited", 3, "front tire compression"),
+])  # fmt: skip
+def test_the_command_line_refuses_or_stops_over_a_step(cli, tmp_path, height, mode, code, words):
     result = cli(
         "simulate",
         "--road",
@@ -63,8 +76,8 @@ def test_the_command_line_exits_3_over_a_step(cli, tmp_path, height, mode):
         "--out",
         str(tmp_path / "run"),
     )
-    assert result.returncode == 3, result.stderr
-    assert "front tire compression" in result.stderr and "t = 2.8" in result.stderr
+    assert result.returncode == code, result.stderr
+    assert words in result.stderr and len(result.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "run" / "summary.json").exists()
 
 

@@ -56,6 +56,7 @@ import numpy as np
 
 from mjsusp.core.errors import InputError, shown
 from mjsusp.design.linear import half_car
+from mjsusp.design.preview import PreviewRegister, preview_summary
 from mjsusp.laws.design_file import ControllerDesign
 from mjsusp.laws.family import VELOCITY_EPSILON, power_limited_force  # noqa: F401 (importable from here)
 from mjsusp.laws.skyhook import SemiActiveLaw
@@ -113,6 +114,37 @@ VELOCITY_SENSORS: tuple[tuple[str, int], ...] = (
 
 
 @dataclass(frozen=True, eq=False)
+class PreviewLaw:
+    """A law's road preview as the loops apply it: u gains F·h, h the road's heights the sensor reports at
+    ``offsets`` m ahead of the front axle (:class:`mjsusp.design.preview.PreviewRegister`), each with the sensor's
+    error: a fixed Gaussian error of ``noise`` m RMS at every point of the road's grid (linear between them) from
+    ``seed``, so that a point seen twice is seen the same (the register's memory of it)."""
+
+    register: PreviewRegister
+    noise: float
+    seed: int
+
+    @property
+    def offsets(self) -> np.ndarray:
+        return self.register.offsets
+
+    @property
+    def feedforward(self) -> np.ndarray:
+        return self.register.feedforward
+
+    def sensed_road(self, heights: np.ndarray) -> np.ndarray:
+        """The road grid's ``heights`` as the sensor reports them, m."""
+        if self.noise == 0.0:
+            return np.asarray(heights, dtype=float).copy()
+        rng = np.random.default_rng([self.seed, PREVIEW_NOISE_STREAM])
+        return np.asarray(heights, dtype=float) + self.noise * rng.standard_normal(np.size(heights))
+
+
+#: The noise's random stream beside the road's own (the run's seed picks both).
+PREVIEW_NOISE_STREAM = 0x5E4507
+
+
+@dataclass(frozen=True, eq=False)
 class FeedbackLaw:
     """ctrl_k = K·sensordata_k + K_previous·sensordata_{k−1} + offset[k] for every actuator, and the power limit.
 
@@ -155,6 +187,8 @@ class FeedbackLaw:
     parameters : object or None
         The design's own parameters (:attr:`mjsusp.laws.design_file.ControllerDesign.parameters`), for a family
         whose law has any.
+    preview : PreviewLaw or None
+        The road preview's points and feedforward, and the sensor's noise; None without preview.
     """
 
     K: np.ndarray
@@ -173,6 +207,7 @@ class FeedbackLaw:
     semi_active: SemiActiveLaw | None = None
     approach: str = "half"
     parameters: Any = None
+    preview: PreviewLaw | None = None
 
     def offset_at(self, step: int) -> np.ndarray:
         """The road's part of every actuator's ctrl at step ``step``, (nu,), N."""
@@ -215,6 +250,7 @@ def feedback_law(
     road_rate: tuple[np.ndarray, np.ndarray],
     apply_limits: bool,
     known_cargo: float | None = None,
+    seed: int | None = None,
 ) -> FeedbackLaw:
     """The control law of ``design`` on ``truck_model`` (built with ``damping="control"``) over the road inputs.
 
@@ -229,6 +265,8 @@ def feedback_law(
     known_cargo : float, optional
         The cargo the truck knows it carries (kg), at which a scheduled design's gains are taken; by default the
         cargo it carries. Designs that are not scheduled ignore it.
+    seed : int, optional
+        The run's seed, which seeds a preview sensor's noise (None: 0).
     """
     model, truck = truck_model.model, truck_model.truck
     if design.scheduled:
@@ -269,9 +307,12 @@ def feedback_law(
         [_column(truck_model, "suspension_front_vel"), _column(truck_model, "suspension_rear_vel")]
     )
     semi_active = None if skyhook is None else semi_active_law(truck_model, design)
+    register = design.preview_register(truck, known_cargo)
+    preview = None if register is None else PreviewLaw(register, design.preview.noise, 0 if seed is None else seed)
     return FeedbackLaw(
         K, K_previous, np.column_stack(road), np.column_stack(road_rate), kind, coefficients, side, gain, limits,
         velocity_columns, suspension, integral_gain, known_cargo, semi_active, design.approach, design.parameters,
+        preview,
     )  # fmt: skip
 
 
@@ -327,6 +368,8 @@ def law_summary(design: ControllerDesign, law: FeedbackLaw) -> dict:
     }
     if law.semi_active is not None:
         record["semi_active"] = law.semi_active.parameters.as_dict()
+    if law.preview is not None:
+        record["preview"] = preview_summary(law.preview.register, design.preview)
     return record
 
 

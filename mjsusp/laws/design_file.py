@@ -11,22 +11,20 @@ from typing import Any
 import numpy as np
 
 from mjsusp.core.errors import InputError, is_finite_number, shown
+from mjsusp.design.gain_cache import cached_design_gains, cached_schedule
 from mjsusp.design.linear import DEFAULT_PLANT, PLANTS, VARIANTS, quarter_pair_on_half_car_state
-from mjsusp.design.lqr import (
-    SCHEDULE_CARGOS,
-    Gains,
-    GainSchedule,
-    default_integral_weights,
-    design_gains,
-    gain_schedule,
-)
+from mjsusp.design.lqr import SCHEDULE_CARGOS, Gains, GainSchedule, default_integral_weights, design_gains
+from mjsusp.design.preview import PreviewRegister, PreviewSettings, preview_register
 from mjsusp.design.weights import WeightSet, weight_set
 from mjsusp.model.vehicle import HORSEPOWER, LoadedTruck, Vehicle
 
-#: The approaches with LQR state feedback (gains, weights, a design cargo); passive and skyhook have none.
-FEEDBACK_APPROACHES = ("quarter", "half")
+#: The approaches with LQR state feedback (gains, weights, a design cargo); passive and skyhook have none. An MPC
+#: design (``mpc``) has the half car's weights and gains too: its fallback and its terminal cost are that LQR's.
+FEEDBACK_APPROACHES = ("quarter", "half", "mpc")
 #: The keys of a design file that only a state-feedback design (or the actuators' limits) has: a skyhook file has none.
-FEEDBACK_KEYS = ("weights", "design_cargo", "variant", "plant", "integral", "schedule", "schedule_cargos")
+FEEDBACK_KEYS = (
+    "weights", "design_cargo", "variant", "plant", "integral", "schedule", "schedule_cargos", "preview"
+)  # fmt: skip
 #: Every key a passive or state-feedback design's file may hold beside ``approach`` and ``description``.
 FEEDBACK_FILE_KEYS = (*FEEDBACK_KEYS, "force_limit", "power_limit")
 #: N·s/m: the largest damping a semi-active design's file may give, far beyond any damper's (the passive rear's is
@@ -72,6 +70,9 @@ class ControllerDesign:
     parameters : object or None
         The design's own parameters where its law family has any beyond these (the family reads its file's keys
         into them, :mod:`mjsusp.laws.family`); None for the shipped families.
+    preview : PreviewSettings or None
+        A state-feedback design's road preview (``[preview]``: :class:`mjsusp.design.preview.PreviewSettings`):
+        feedforward on the road ahead; None for none.
     """
 
     name: str
@@ -86,11 +87,17 @@ class ControllerDesign:
     schedule: tuple[float, ...] | None = None
     skyhook: Any = None
     parameters: Any = None
+    preview: PreviewSettings | None = None
 
     @property
     def feedback(self) -> bool:
         """Whether the design has LQR state feedback (quarter or half): gains, weights and a design cargo."""
         return self.approach in FEEDBACK_APPROACHES
+
+    @property
+    def gain_approach(self) -> str:
+        """The approach its LQR gains are designed by: ``half`` for an MPC design, else its own."""
+        return "half" if self.approach == "mpc" else self.approach
 
     @property
     def scheduled(self) -> bool:
@@ -111,7 +118,13 @@ class ControllerDesign:
         if self.schedule is None or not self.feedback:
             return None
         return _cached_schedule(
-            self.approach, self.weights, self.variant, vehicle or Vehicle(), self.plant, self.integral, self.schedule
+            self.gain_approach,
+            self.weights,
+            self.variant,
+            vehicle or Vehicle(),
+            self.plant,
+            self.integral,
+            self.schedule,
         )
 
     def law_gains(self, truck: LoadedTruck, known_cargo: float | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -125,7 +138,7 @@ class ControllerDesign:
         if schedule is None:
             return self.feedback_gain(truck), self.integral_gain(truck.vehicle)
         front, rear, integral = schedule.rows(truck.cargo_mass if known_cargo is None else float(known_cargo))
-        if self.approach == "half":
+        if self.gain_approach == "half":
             return np.vstack([front, rear]), integral
         return quarter_pair_on_half_car_state(front, rear, truck), integral
 
@@ -134,7 +147,7 @@ class ControllerDesign:
         if not self.feedback:
             return None
         return _cached_gains(
-            self.approach,
+            self.gain_approach,
             self.weights,
             self.design_cargo,
             self.variant,
@@ -165,6 +178,28 @@ class ControllerDesign:
         gains = self.gains(vehicle)
         return np.zeros((2, 2)) if gains is None else gains.integral_gain()
 
+    def preview_register(self, truck: LoadedTruck, known_cargo: float | None = None) -> PreviewRegister | None:
+        """The design's preview on ``truck``: its points and the feedforward on their heights
+        (:func:`mjsusp.design.preview.preview_register`), from the LQR solution the gains come from (a scheduled
+        design's at ``known_cargo``, by default the cargo ``truck`` carries; else at ``design_cargo``); None
+        without ``[preview]``."""
+        if self.preview is None or not self.feedback:
+            return None
+        if self.scheduled:
+            cargo = truck.cargo_mass if known_cargo is None else float(known_cargo)
+        else:
+            cargo = self.design_cargo
+        return _cached_register(
+            self.gain_approach,
+            self.weights,
+            cargo,
+            self.variant,
+            truck.vehicle,
+            self.plant,
+            self.integral,
+            self.preview,
+        )
+
 
 @lru_cache(maxsize=256)
 def _cached_gains(
@@ -176,7 +211,24 @@ def _cached_gains(
     plant: str = DEFAULT_PLANT,
     integral: tuple[float, float] | None = None,
 ) -> Gains:
-    return design_gains(approach, weights, cargo, variant, vehicle, plant=plant, integral=integral)
+    """The gains from the disk cache (:mod:`mjsusp.design.gain_cache`: python-control is loaded only for gains not
+    designed before), kept in memory too."""
+    return cached_design_gains(approach, weights, cargo, variant, vehicle, plant=plant, integral=integral)
+
+
+@lru_cache(maxsize=64)
+def _cached_register(
+    approach: str,
+    weights: WeightSet,
+    cargo: float,
+    variant: str,
+    vehicle: Vehicle,
+    plant: str,
+    integral: tuple[float, float] | None,
+    preview: PreviewSettings,
+) -> PreviewRegister:
+    gains = design_gains(approach, weights, cargo, variant, vehicle, plant=plant, integral=integral)
+    return preview_register(gains.designs, approach, preview, vehicle.wheelbase)
 
 
 @lru_cache(maxsize=64)
@@ -189,7 +241,8 @@ def _cached_schedule(
     integral: tuple[float, float] | None,
     cargos: tuple[float, ...],
 ) -> GainSchedule:
-    return gain_schedule(approach, weights, variant, vehicle, plant=plant, integral=integral, cargos=cargos)
+    """The schedule, each cargo's gains from the disk cache as :func:`_cached_gains` takes them."""
+    return cached_schedule(approach, weights, variant, vehicle, plant=plant, integral=integral, cargos=cargos)
 
 
 def number(data: dict, key: str, source: str, default: float) -> float:
@@ -355,6 +408,7 @@ def feedback_design(data: dict[str, Any], name: str, source: str) -> ControllerD
     cargo = data.get("design_cargo", DEFAULT_DESIGN_CARGO)
     if not is_finite_number(cargo) or cargo < 0:
         raise InputError(f"{source}: design_cargo must be a cargo mass ≥ 0 kg, got {cargo!r}")
+    preview = _preview(data.get("preview"), approach, source)
     return ControllerDesign(
         name=name,
         approach=approach,
@@ -366,4 +420,22 @@ def feedback_design(data: dict[str, Any], name: str, source: str) -> ControllerD
         plant=plant,
         integral=integral,
         schedule=schedule,
+        preview=preview,
     )
+
+
+def _preview(table: Any, approach: str, source: str) -> PreviewSettings | None:
+    """``[preview]``: distance, sample, noise, speed (:class:`mjsusp.design.preview.PreviewSettings`), or None."""
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise InputError(f"{source}: preview must be a table [preview]")
+    if approach not in FEEDBACK_APPROACHES:
+        raise InputError(f"{source}: [preview] needs a state-feedback design (approach quarter or half)")
+    extra = sorted(set(table) - {"distance", "sample", "noise", "speed"})
+    if extra:
+        raise InputError(f"{source}: unknown key preview.{extra[0]}")
+    try:
+        return PreviewSettings(**table)
+    except InputError as error:
+        raise InputError(f"{source}: {error}") from None

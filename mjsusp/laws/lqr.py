@@ -36,6 +36,15 @@ with the time constant :data:`mjsusp.laws.controller.CLIMB_TIME_CONSTANT` (``CLI
 +G_v·w. A bump's rise and fall mostly cancel in w; a grade stays in it. w is an exogenous input: it moves no
 closed-loop pole, and on a level road it is 0.
 
+Preview
+-------
+A design with ``[preview]`` adds F·h to the proportional part: h the road's heights its sensor reports at the
+register's points, rows 1 … M of ``road`` (:mod:`mjsusp.laws.batch` fills them at the truck's own position) and F
+the feedforward of :mod:`mjsusp.design.preview`. A levelled law takes the road's shape about its mean climb:
+F·h − (F·d)·w/v, d the points' offsets and v the hubs' mean speed (at least ``MIN_GRADE_SPEED``), so that a steady
+grade, which the feedback too leaves to the integrators, draws no steady force from the feedforward either
+(28 kN at the rear up the custom road's 7 % ramp otherwise, ride_quality_half_levelled_preview at 9 t).
+
 ξ starts at 0: the truck starts at static equilibrium, where the actuators' force is 0 = −G_i·ξ_0; w starts at the
 climb rate under the truck at its start (:func:`start`). The gains are fixed for the run (a scheduled design's are
 taken at the cargo sensed at rest, before the truck drives off). A law without integral action takes none of these
@@ -72,10 +81,14 @@ from mjsusp.model.mjcf import TruckModel, hub_rest_height
 #: dt/τ, the columns of the hubs' horizontal velocities and of the suspension deflections, G_road (front row,
 #: rear row: on z_rf + rest, z_rr + rest) and the levelling gains (each row: G_i[j, 0], G_i[j, 1], G_v[j])
 (NCOLUMNS, REST, POWER_F, POWER_R, VELOCITY_F, VELOCITY_R, DAMPING_F, DAMPING_R, INTEGRAL, FORCE_LIMIT, CLIMB_FILTER,
- HUB_VX_F, HUB_VX_R, DEFLECTION_F, DEFLECTION_R) = range(15)  # fmt: skip
-ROAD_GAIN = 15  # 4 entries
-LEVELLING = 19  # 6 entries
-HEADER = 25
+ HUB_VX_F, HUB_VX_R, DEFLECTION_F, DEFLECTION_R, PREVIEW, GRADE_F, GRADE_R) = range(18)  # fmt: skip
+ROAD_GAIN = 18  # 4 entries
+LEVELLING = 22  # 6 entries
+HEADER = 28
+#: after the matrices, a law with preview (``PREVIEW`` = M points) has F (2 × M) on the road's rows 1 … M;
+#: ``GRADE_*`` is F·d (N per unit slope, d the points' offsets), the feedforward's answer to a steady grade
+#: m/s: the speed below which a levelled preview law takes the grade from its climb at this speed (at rest)
+MIN_GRADE_SPEED = 1.0
 #: the matrices' rows: the front and rear actuators, the front and rear dampers
 ROWS = 4
 #: state: the integrated deflections (m s), the steps each integrator held (anti-windup), the road's mean climb (m/s)
@@ -112,6 +125,20 @@ def step(step, dt, sensors, before, road, params, state, out):  # noqa: ARG001 (
     zf, zr = road[0, ROAD_HEIGHT_F] + params[REST], road[0, ROAD_HEIGHT_R] + params[REST]
     out[0] += params[ROAD_GAIN] * zf + params[ROAD_GAIN + 1] * zr
     out[1] += params[ROAD_GAIN + 2] * zf + params[ROAD_GAIN + 3] * zr
+    points = int(params[PREVIEW])
+    if points > 0:
+        ahead = earlier + ROWS * ncolumns
+        front, rear = 0.0, 0.0
+        for j in range(points):
+            height = road[1 + j, ROAD_HEIGHT_F]
+            front += params[ahead + j] * height
+            rear += params[ahead + points + j] * height
+        if params[INTEGRAL] != 0.0:  # levelled: the feedforward on the road's shape about its mean climb
+            speed = max(0.5 * (sensors[int(params[HUB_VX_F])] + sensors[int(params[HUB_VX_R])]), MIN_GRADE_SPEED)
+            front -= params[GRADE_F] * state[CLIMB] / speed
+            rear -= params[GRADE_R] * state[CLIMB] / speed
+        out[0] += front
+        out[1] += rear
     integral = params[INTEGRAL] != 0.0
     if integral:
         climb = 0.5 * (road[0, ROAD_SLOPE_F] * sensors[int(params[HUB_VX_F])]
@@ -173,6 +200,10 @@ def arrays(law: FeedbackLaw, truck_model: TruckModel, dt: float) -> LawArrays:
     else:
         header[FORCE_LIMIT] = math.inf
     matrices = [law.K[np.ix_(rows, columns)].ravel(), law.K_previous[np.ix_(rows, columns)].ravel()]
+    if law.preview is not None:
+        header[PREVIEW] = law.preview.offsets.size
+        header[GRADE_F : GRADE_R + 1] = law.preview.feedforward @ law.preview.offsets
+        matrices.append(law.preview.feedforward.ravel())
     return LawArrays(np.concatenate([header, columns.astype(float), *matrices]), np.zeros(NSTATE))
 
 

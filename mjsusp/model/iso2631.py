@@ -1,17 +1,27 @@
 """ISO 2631-1:1997's frequency weighting Wk (vertical whole-body vibration, seated): its transfer function, the
 digital filter that applies it, and the weighted signal (the summary's ``comfort``; :mod:`mjsusp.analysis.metrics`
-computes the indices of a trace from it)."""
+computes the indices of a trace from it).
+
+The filter's second-order sections are designed with :func:`scipy.signal.bilinear` and kept on disk per sampling
+rate (:mod:`mjsusp.core.cache`), and the weighted signal is :func:`sosfilt`, scipy's ``sosfilt`` recurrence
+compiled with numba: importing ``scipy.signal`` takes ~0.7 s, more than the rest of a short run, so a run at a rate
+filtered before never loads it.
+"""
 
 from __future__ import annotations
 
 import functools
+import json
 import math
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
+from pathlib import Path
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike
-from scipy import signal
 
+from mjsusp import __version__
+from mjsusp.core.cache import entry_key, keep_entry, read_entry
 from mjsusp.core.errors import InputError
 
 #: Sampling rate below which the Wk filter leaves out its 100 Hz band-limiting low-pass, Hz.
@@ -123,11 +133,50 @@ def wk_sos(fs: float, prewarp: bool = True, weighting: FrequencyWeighting = WK) 
 
 @functools.lru_cache(maxsize=16)
 def _sos(fs: float, prewarp: bool, weighting: FrequencyWeighting) -> np.ndarray:
-    """:func:`wk_sos`, designed once per rate (every run of a batch asks for it; scipy takes ~5 ms)."""
+    """:func:`wk_sos`, once per rate in a process (every run of a batch asks for it), from the disk cache where it
+    was designed before (:func:`_designed_sos` the same, digit for digit)."""
     lowpass = fs >= WK_LOWPASS_MIN_RATE
     corners = [weighting.f1, weighting.f3, weighting.f4, weighting.f5, weighting.f6] + ([weighting.f2] * lowpass)
     if not (math.isfinite(fs) and fs > 2.0 * max(corners)):
         raise InputError(f"sampling rate {fs!r} Hz is too low for the weighting (need > {2 * max(corners):g} Hz)")
+    sections = 3 + lowpass
+    key = _sos_key(fs, prewarp, weighting)
+    kept = read_entry("wk", key)
+    if _whole_sos(kept, sections):
+        return np.array(kept, dtype=float)
+    sos = _designed_sos(fs, prewarp, weighting, lowpass)
+    keep_entry("wk", key, sos.tolist())
+    return sos
+
+
+def _sos_key(fs: float, prewarp: bool, weighting: FrequencyWeighting) -> str:
+    """The disk cache's key of the sections at ``fs``: this module's source, the versions of the package, numpy
+    and scipy (whose ``bilinear`` designs them), the rate (every digit), prewarp and the weighting's numbers."""
+    import scipy  # light: the package, not scipy.signal
+
+    asked = json.dumps([fs, prewarp, astuple(weighting)])
+    versions = f"{__version__} {np.__version__} {scipy.__version__}"
+    return entry_key(Path(__file__).resolve().parent, ["iso2631.py"], versions, asked)
+
+
+def _whole_sos(kept: object, sections: int) -> bool:
+    """Whether ``kept`` is ``sections`` rows of 6 finite numbers, each row's a0 = 1 (scipy's ``sos`` form)."""
+    if not (isinstance(kept, list) and len(kept) == sections):
+        return False
+    for row in kept:
+        if not (isinstance(row, list) and len(row) == 6):
+            return False
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in row):
+            return False
+        if row[3] != 1.0:
+            return False
+    return True
+
+
+def _designed_sos(fs: float, prewarp: bool, weighting: FrequencyWeighting, lowpass: bool) -> np.ndarray:
+    """The sections designed with scipy (:func:`wk_sos` says how; ~5 ms once scipy.signal is loaded)."""
+    from scipy import signal
+
     rows = []
     for numerator, denominator in _analog_sections(weighting, lowpass, warp=fs if prewarp else None):
         b, a = signal.bilinear(numerator, denominator, fs)
@@ -146,8 +195,44 @@ def wk_filter(acceleration: ArrayLike, fs: float, prewarp: bool = True) -> np.nd
     Parameters
     ----------
     acceleration : array_like
-        Vertical acceleration sampled uniformly at ``fs``, m/s².
+        Vertical acceleration (1-D) sampled uniformly at ``fs``, m/s².
     fs : float
         Sampling rate, Hz (see :func:`wk_sos` about rates below 250 Hz).
     """
-    return signal.sosfilt(wk_sos(fs, prewarp), np.asarray(acceleration, dtype=float))
+    return sosfilt(wk_sos(fs, prewarp), np.asarray(acceleration, dtype=float))[0]
+
+
+def sosfilt(sos: np.ndarray, x: ArrayLike, zi: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``x`` (1-D) through the second-order sections ``sos``, started from the state ``zi`` (sections × 2; at rest
+    by default): ``scipy.signal.sosfilt(sos, x, zi=zi)`` for a 1-D signal, the same recurrence in the same order
+    (direct form II transposed), compiled with numba.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        The filtered signal and the final state (a new array; ``zi`` is not changed).
+    """
+    sos = np.ascontiguousarray(sos, dtype=float)
+    if sos.ndim != 2 or sos.shape[1] != 6 or np.any(sos[:, 3] != 1.0):
+        raise ValueError("sos must be (sections, 6) second-order sections with a0 = 1")
+    y = np.array(x, dtype=float, order="C")  # a copy, filtered in place
+    if y.ndim != 1:
+        raise ValueError(f"sosfilt filters a 1-D signal, got shape {y.shape}")
+    state = np.zeros((sos.shape[0], 2)) if zi is None else np.array(zi, dtype=float, order="C")
+    if state.shape != (sos.shape[0], 2):
+        raise ValueError(f"zi must be (sections, 2) = {(sos.shape[0], 2)}, got {state.shape}")
+    _cascade(sos, y, state)
+    return y, state
+
+
+@njit(cache=True)
+def _cascade(sos: np.ndarray, x: np.ndarray, zi: np.ndarray) -> None:
+    """scipy's ``_sosfilt`` on one signal: ``x`` and ``zi`` filtered in place."""
+    for n in range(x.shape[0]):
+        x_cur = x[n]
+        for s in range(sos.shape[0]):
+            x_new = sos[s, 0] * x_cur + zi[s, 0]
+            zi[s, 0] = sos[s, 1] * x_cur - sos[s, 4] * x_new + zi[s, 1]
+            zi[s, 1] = sos[s, 2] * x_cur - sos[s, 5] * x_new
+            x_cur = x_new
+        x[n] = x_cur

@@ -38,6 +38,10 @@ class Road:
         Seed of a generated road.
     description : str
         One line saying what the road is, with its dimensions.
+    enveloped : bool
+        Whether the heights are already the road as the tire's point contact sees it, to be taken as they are
+        (:func:`mjsusp.model.road_envelope.tire_envelope` makes such a road); False (the default): a run envelops
+        the road by its wheels where they cannot follow it. True turns the envelope off for a road of one's own.
     """
 
     name: str
@@ -46,6 +50,7 @@ class Road:
     x0: float = 0.0
     seed: int | None = None
     description: str = ""
+    enveloped: bool = False
 
     def __post_init__(self) -> None:
         z = np.asarray(self.z, dtype=float)

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 from numba import njit
 
-from mjsusp.laws.batch import LawBatch, truck_law
+from mjsusp.laws.batch import LawBatch, front_wheel_start, truck_law
 from mjsusp.laws.controller import OFFSET_TIRE
 
 
@@ -130,8 +130,9 @@ def command(
             a, b, rest = coefficients[n, j, 0], coefficients[n, j, 1], coefficients[n, j, 2]
             offset = a * roads[r, step, wheel[j]] + b * rates[r, step, wheel[j]] + rest
             ctrl[n, tires[j]] = now + earlier + offset
+        front = front_wheel_start(laws, n) + speed * dt * step
         out = truck_law(laws, n, step, dt, sens[n], before[n], roads[r, step, 0], roads[r, step, 1],
-                        rates[r, step, 0] / speed, rates[r, step, 1] / speed)  # fmt: skip
+                        rates[r, step, 0] / speed, rates[r, step, 1] / speed, front)  # fmt: skip
         for i in range(4):
             ctrl[n, outputs[i]] = out[i]
         damping[n, 0] = out[4]

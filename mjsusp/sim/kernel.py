@@ -210,7 +210,7 @@ def forces(
         # the law, on the sensors of this step and the last and the road under the hubs
         z_f, slope_f = _road(p, road, s[a[I_POS_F]])
         z_r, slope_r = _road(p, road, s[a[I_POS_R]])
-        out = truck_law(laws, n, step, dt, s, previous_sensors[n], z_f, z_r, slope_f, slope_r)
+        out = truck_law(laws, n, step, dt, s, previous_sensors[n], z_f, z_r, slope_f, slope_r, s[a[I_POS_F]])
         ctrl[n, a[I_ACTUATOR_F]], ctrl[n, a[I_ACTUATOR_R]] = out[0], out[1]
         ctrl[n, a[I_DAMPER_F]], ctrl[n, a[I_DAMPER_R]] = out[2], out[3]
         if row.shape[0] > R_DAMPING_R:

@@ -137,6 +137,8 @@ def run_summary(run: PreparedRun, statistics: StatisticsRecorder, ledger: dict[s
         # ISO 2631-1 Wk-weighted RMS vertical acceleration of the cab over the front axle (zddot_sf), m/s², from
         # every physics step (sim.recorders.StatisticsRecorder.comfort; docs/design.md, section 7)
         "comfort": statistics.comfort(),
+        # the design's own quadratic cost per second, over every physics step (StatisticsRecorder.cost)
+        "cost": statistics.cost(),
         "energy": ledger,
         "versions": versions(),
     }

@@ -13,6 +13,8 @@ A scheduled design's gains are taken at the cargo the truck senses at rest befor
 from __future__ import annotations
 
 import functools
+import threading
+import weakref
 from dataclasses import dataclass
 
 import mujoco
@@ -27,9 +29,10 @@ from mjsusp.laws.registry import family_for
 from mjsusp.model.driving import AxleAddresses, axle_addresses
 from mjsusp.model.mjcf import TruckModel, sprung_share
 from mjsusp.model.road import Road, flat_road
+from mjsusp.model.road_envelope import EDGE_JUMP, contact_length, first_edge, tire_envelope
 from mjsusp.model.vehicle import GRAVITY, LoadedTruck
 from mjsusp.sim.native import timers_off
-from mjsusp.sim.spec import RunSpec, generated_road
+from mjsusp.sim.spec import DRIVING_ROAD_SLACK, ROAD_MARGIN, RunSpec, generated_road, preview_reach
 
 #: Load sensing: the truck stands at rest this long (s) while its static deflections are read and averaged.
 REST_TIME = 0.5
@@ -43,6 +46,8 @@ def clear_caches() -> None:
     generated_road.cache_clear()
     _truck_model.cache_clear()
     _sensed_cargo.cache_clear()
+    with _ENVELOPING:
+        _ENVELOPES.clear()
 
 
 @functools.lru_cache(maxsize=32)
@@ -99,8 +104,8 @@ def prepare(spec: RunSpec, visuals: bool = False) -> PreparedRun:
     design.check_mode(spec.mode)
     truck = spec.vehicle.loaded(spec.cargo)
     check_static_load(truck)
-    road = spec.make_road()
-    needed = spec.speed * spec.duration + truck.wheelbase
+    road = tire_road(spec, truck, spec.make_road())
+    needed = spec.speed * spec.duration + truck.wheelbase + preview_reach(design)
     if road.length + 1e-9 < needed and spec.mode != "nonlinear":  # a driving run stops at the road's end
         raise InputError(f"road {road.name} is {road.length:g} m long, the run needs {needed:g} m")
     if spec.mode == "nonlinear":
@@ -121,9 +126,50 @@ def prepare(spec: RunSpec, visuals: bool = False) -> PreparedRun:
         (road_rate[:, 0], road_rate[:, 1]),
         apply_limits=limited,
         known_cargo=known,
+        seed=spec.seed,
     )
     check_timestep(design, truck_model, law, spec.dt)
     return PreparedRun(spec, design, truck_model, law, road_start, road_rate)
+
+
+#: Each road's envelope by the radius and contact length of the wheel that envelops it (None: the road itself),
+#: kept while the road is (a generated road is one object for all its runs, so its envelope is made once)
+_ENVELOPES: weakref.WeakKeyDictionary[Road, dict[tuple[float, float], Road | None]] = weakref.WeakKeyDictionary()
+_ENVELOPING = threading.Lock()
+
+
+def tire_road(spec: RunSpec, truck: LoadedTruck, road: Road) -> Road:
+    """``road`` as the run's tires see it: enveloped by the smaller wheel, over the shorter static contact patch,
+    where the wheels cannot follow it (:func:`mjsusp.model.road_envelope.tire_envelope`), else ``road`` itself. In
+    the complex model, InputError naming the first edge its point contact cannot take within the road the truck may
+    reach (:func:`mjsusp.model.road_envelope.first_edge`; the constant-speed modes' vertical tire takes every road)."""
+    radius = min(truck.front.wheel_radius, truck.rear.wheel_radius)
+    footprint = min(
+        contact_length(axle.wheel_radius, load / axle.tire_stiffness)
+        for axle, load in zip((truck.front, truck.rear), truck.static_axle_loads)
+    )
+    with _ENVELOPING:
+        known = _ENVELOPES.get(road, {}).get((radius, footprint), False)
+    if known is False:
+        known = tire_envelope(road, radius, footprint)
+        known = None if known is road else known
+        with _ENVELOPING:
+            _ENVELOPES.setdefault(road, {})[(radius, footprint)] = known
+    seen = road if known is None else known
+    if spec.mode == "nonlinear":
+        reach = seen.x0 + truck.wheelbase + ROAD_MARGIN + DRIVING_ROAD_SLACK * spec.speed * spec.duration
+        hub = max(truck.front.wheel_radius, truck.rear.wheel_radius)
+        edge = first_edge(seen, hub, reach)
+        if edge is not None:
+            raise InputError(
+                f"road {road.name} has an edge the complex model's tire cannot take at x = {edge.x:.2f} m: "
+                + ("as its wheels envelop it, " if known is not None else "")
+                + f"its slope changes from {edge.slope_from:+.3f} to {edge.slope_to:+.3f} within one wheel diameter "
+                f"({2 * hub:.2f} m), so that the point contact's deflection would jump by {edge.jump:.3f} m, beyond "
+                f"the {EDGE_JUMP:g} m it takes (a step, a kerb or a pothole's rim; docs/design.md, 'Sharp edges'): "
+                "smooth the road there, or run it at constant speed (--mode limited)"
+            )
+    return seen
 
 
 def check_static_load(truck: LoadedTruck) -> None:
@@ -194,7 +240,7 @@ def _prepare_driving(spec: RunSpec, design: ControllerDesign, truck, road: Road,
     known = _sensed_cargo(proxy) if design.scheduled else None
     no_road = (np.zeros(1), np.zeros(1))
     check_timestep(design, proxy, feedback_law(proxy, design, no_road, no_road, False, known), spec.dt)
-    law = feedback_law(truck_model, design, no_road, no_road, apply_limits=True, known_cargo=known)
+    law = feedback_law(truck_model, design, no_road, no_road, apply_limits=True, known_cargo=known, seed=spec.seed)
     return PreparedRun(spec, design, truck_model, law, np.zeros((1, 2)), np.zeros((1, 2)))
 
 

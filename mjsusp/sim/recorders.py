@@ -206,6 +206,13 @@ class TraceRecorder:
 COMFORT_COLUMN = "zddot_sf"
 
 
+#: The half-car state x (eq 6-23) and the actuators' forces u as the trace has them: the design's cost is on these.
+COST_COLUMNS = (
+    "susp_defl_f", "thetadot", "tire_defl_f", "zdot_uf", "susp_defl_r", "zdot_cg", "tire_defl_r", "zdot_ur",
+    "act_force_f", "act_force_r",
+)  # fmt: skip
+
+
 class StatisticsRecorder:
     """RMS and peak |value| of the main signals over every physics step; tire-force minimum and lift-off time;
     the Wk-weighted RMS of ``COMFORT_COLUMN`` (:meth:`comfort`)."""
@@ -218,6 +225,8 @@ class StatisticsRecorder:
         self._liftoff_steps = [0, 0]
         self._wk: tuple[np.ndarray, np.ndarray] | None = None  # the Wk filter at the physics rate and its state
         self._wk_squares = 0.0
+        self._cost: np.ndarray | None = None  # M of the design's cost on (x, u), once a run is seen
+        self._cost_sum = 0.0
 
     def record(self, run: PreparedRun, chunk: Chunk) -> None:
         columns = chunk.columns
@@ -227,6 +236,7 @@ class StatisticsRecorder:
             self._squares[name] += float(np.dot(values, values))
             self._peaks[name] = max(self._peaks[name], float(np.max(np.abs(values), initial=0.0)))
         self._weigh(columns[COMFORT_COLUMN][rows], run.spec.dt)
+        self._add_cost(run, columns, rows)
         for axle, suffix in enumerate("fr"):
             force = columns[f"tire_force_{suffix}"][rows]
             self._tire_min[axle] = min(self._tire_min[axle], float(np.min(force, initial=math.inf)))
@@ -236,17 +246,34 @@ class StatisticsRecorder:
     def _weigh(self, values: np.ndarray, dt: float) -> None:
         """Run ``values`` (every physics step, in order) through the Wk filter, its state carried from chunk to
         chunk, so that the weighted signal is the one :func:`mjsusp.analysis.metrics.wk_filter` gives the whole run."""
-        from scipy import signal
-
-        from mjsusp.model.iso2631 import wk_sos
+        from mjsusp.model.iso2631 import sosfilt, wk_sos
 
         if self._wk is None:
             sos = wk_sos(1.0 / dt)
             self._wk = sos, np.zeros((sos.shape[0], 2))
         sos, state = self._wk
-        weighted, state = signal.sosfilt(sos, values, zi=state)
+        weighted, state = sosfilt(sos, values, zi=state)
         self._wk = sos, state
         self._wk_squares += float(np.dot(weighted, weighted))
+
+    def _add_cost(self, run: PreparedRun, columns: dict[str, np.ndarray], rows: slice) -> None:
+        """Add each step's (x; u)ᵀ·M·(x; u), the design's own cost (:meth:`cost`)."""
+        weights = run.design.weights
+        if weights is None:
+            return
+        if self._cost is None:
+            from mjsusp.design.road_response import cost_matrix
+
+            self._cost = cost_matrix(weights, run.truck_model.truck)
+        xu = np.column_stack([columns[name][rows] for name in COST_COLUMNS])
+        self._cost_sum += float(np.sum((xu @ self._cost) * xu))
+
+    def cost(self) -> float | None:
+        """The design's own quadratic cost per second over every physics step: the mean of xᵀQx + 2xᵀNu + uᵀRu with
+        x the half-car state (eq 6-23, from the trace's columns ``COST_COLUMNS``), u the actuators' applied forces
+        and the design's weights on the truck as loaded (:func:`mjsusp.design.road_response.cost_matrix`); None for
+        a design without weights (passive, skyhook)."""
+        return None if self._cost is None else self._cost_sum / max(self._count, 1)
 
     def comfort(self) -> float:
         """ISO 2631-1 Wk-weighted RMS of ``COMFORT_COLUMN`` over every physics step, m/s² (the summary's ``comfort``;

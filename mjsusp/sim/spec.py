@@ -231,12 +231,18 @@ class RunSpec:
     def make_road(self) -> Road:
         if isinstance(self.road, Road):
             return self.road
-        length = self.speed * self.duration + self.vehicle.wheelbase + ROAD_MARGIN
+        length = self.speed * self.duration + self.vehicle.wheelbase + ROAD_MARGIN + preview_reach(self.design())
         if self.road.lower().endswith(".csv"):
             return make_road(self.road, length, self.seed)  # a file may change between runs: read it each time
         if self.mode == "nonlinear":  # a driving truck may run faster than its set speed
             length += (DRIVING_ROAD_SLACK - 1.0) * self.speed * self.duration
         return generated_road(self.road, length, self.seed)
+
+
+def preview_reach(design: ControllerDesign) -> float:
+    """How far ahead of the front axle ``design``'s road sensor reads, m (0 without preview): the road a run needs
+    beyond its front wheel's last position."""
+    return 0.0 if design.preview is None else design.preview.distance + design.preview.sample
 
 
 @functools.lru_cache(maxsize=16)

@@ -235,6 +235,42 @@ def _complex_lines(table: Sequence[dict[str, Any]]) -> list[str]:
     return lines + ([f"* Diverged in the complex model: {', '.join(diverged)}."] if diverged else [])
 
 
+def _preview_lines(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """What road preview changes in the answers: the least energy for each target by the designs with a road sensor
+    (the ``*_preview`` families) and by those without, at each cargo and road (none with a sensor: no lines)."""
+    from mjsusp.study.achievable import least_energy
+    from mjsusp.study.tables import markdown_table
+
+    def sensed(row: dict[str, Any]) -> bool:
+        return str(row["approach"]).endswith("_preview")
+
+    if not any(sensed(r) for r in rows):
+        return []
+    passive = [r for r in rows if r["source"] == "passive"]
+    with_sensor = least_energy(passive + [r for r in rows if sensed(r)])
+    without = least_energy(passive + [r for r in rows if not sensed(r) and r["source"] != "passive"])
+    table = []
+    for a, b in zip(with_sensor, without):
+        cell = lambda x: "none reaches it" if x["design"] is None else f"{x['energy_drawn'] / 1e3:.2f} ({x['design']})"  # noqa: E731
+        table.append({"road": a["road"], "cargo_kg": a["cargo"], "target": f"{100 * a['target']:.0f} % better",
+                      "with_preview_kJ": cell(a), "without_kJ": cell(b)})  # fmt: skip
+    cheaper = sum(
+        1 for a, b in zip(with_sensor, without)
+        if a["design"] is not None and (b["design"] is None or a["energy_drawn"] < b["energy_drawn"])
+    )  # fmt: skip
+    reached = sum(1 for a in with_sensor if a["design"] is not None)
+    return [
+        "**With preview** (the designs with a road sensor, the `*_preview` families, against all the others): the "
+        "least energy drawn for each target",
+        "",
+        markdown_table(table),
+        "",
+        f"* A preview design reaches {reached} of the {len(table)} targets, and reaches {cheaper} of them on less "
+        "energy than any design without preview (or where none without preview reaches it).",
+        "",
+    ]
+
+
 def section(result: dict[str, Any]) -> str:
     """Report section 3h from :func:`study`'s result."""
     actuator = Vehicle().actuator
@@ -261,6 +297,7 @@ def section(result: dict[str, Any]) -> str:
         "",
         *_target_lines(result["targets"]),
         "",
+        *_preview_lines(result["rows"]),
         "**Where skyhook sits**",
         "",
         *_skyhook_lines(result["skyhook"]),

@@ -65,8 +65,10 @@ class Candidate:
 
 
 def families() -> list[Family]:
-    """quarter, half, ``<approach>_levelled`` for each approach with a shipped levelled design, and ``skyhook`` with
-    the shipped skyhook design's damper range (``template``: its ``[skyhook]`` b_min and b_max)."""
+    """quarter, half, ``<approach>_levelled`` for each approach with a shipped levelled design, ``skyhook`` with
+    the shipped skyhook design's damper range (``template``: its ``[skyhook]`` b_min and b_max), and
+    ``<family>_preview`` for each family with a shipped preview design (``template``: its ``[preview]`` too; the
+    ride-quality design's where there are several)."""
     found = [Family("quarter", "quarter"), Family("half", "half")]
     for approach in ("quarter", "half"):
         paths = sorted(controllers_dir().glob(f"*_{approach}_levelled.toml"))
@@ -83,7 +85,35 @@ def families() -> list[Family]:
         table = data.get("skyhook")
         if data.get("approach") == "skyhook" and isinstance(table, dict):
             found.append(Family("skyhook", "skyhook", {"b_min": table.get("b_min"), "b_max": table.get("b_max")}))
-    return found
+    return found + _preview_families(found)
+
+
+def _preview_families(found: Sequence[Family]) -> list[Family]:
+    """A preview twin of each family of ``found`` that a shipped design with a sensor (``distance`` > 0) belongs to."""
+    out = []
+    for family in found:
+        if family.approach == "skyhook":
+            continue
+        paths = sorted(controllers_dir().glob("*_preview.toml"), key=lambda p: not p.name.startswith("ride_quality_"))
+        for path in paths:
+            data = _read_toml(path)
+            if data.get("approach") == family.approach and _family_name(data) == f"{family.name}_preview":
+                out.append(
+                    Family(f"{family.name}_preview", family.approach, family.template | {"preview": data["preview"]})
+                )
+                break
+    return out
+
+
+def _family_name(data: dict[str, Any]) -> str:
+    """The family a shipped design file belongs to: passive, the approach, ``<approach>_levelled``, and
+    ``_preview`` after either for a design with a road sensor (wheelbase preview alone: the family without)."""
+    approach = data.get("approach")
+    if approach == "passive":
+        return "passive"
+    name = f"{approach}_levelled" if data.get("plant") == "driving" else str(approach)
+    preview = data.get("preview")
+    return name + "_preview" if isinstance(preview, dict) and preview.get("distance", 0.0) > 0 else name
 
 
 def skyhook_point(c_sky: Sequence[float]) -> float:
@@ -186,12 +216,10 @@ def shipped(cargo: float, names: Sequence[str]) -> list[Candidate]:
     out = []
     for path in sorted(controllers_dir().glob("*.toml")):
         data = _read_toml(path)
-        approach = data.get("approach")
-        levelled = data.get("plant") == "driving"
-        family = "passive" if approach == "passive" else f"{approach}_levelled" if levelled else approach
+        family = _family_name(data)
         if family != "passive" and family not in names:
             continue
-        source = {"passive": "passive", "skyhook": "shipped"}.get(family, "thesis")
+        source = {"passive": "passive", "skyhook": "shipped"}.get(family, "shipped" if "preview" in data else "thesis")
         point = (skyhook_point(data["skyhook"]["c_sky"]),) if family == "skyhook" else ()
         text = path.read_text(encoding="utf-8")
         out.append(Candidate(data, path.stem, family, source, float(cargo), point, text=text))

@@ -153,6 +153,16 @@ def _achievable(session: Session) -> str:
     return section(achievable_study(session.out, settings, session.scheduler, session.progress))
 
 
+def _preview(session: Session) -> str:
+    from mjsusp.study.preview import preview_study
+    from mjsusp.study.preview_report import section
+
+    settings = session.settings("preview")
+    out = session.out / "preview"
+    rows = preview_study(out, scheduler=session.scheduler, progress=session.progress, **settings)
+    return section(rows, session.out, out / "preview.png", settings["duration"])
+
+
 def _pareto(session: Session) -> str:
     from mjsusp.study.pareto import pareto_experiment
 
@@ -214,6 +224,13 @@ STUDIES: dict[str, Study] = {
             _achievable,
             full=pareto_settings.REPRODUCE,
             quick=pareto_settings.QUICK,
+        ),
+        Study(
+            "preview",
+            "what preview buys",
+            _preview,
+            full=dict(duration=120.0, cargos=(0.0, 9000.0, 18000.0), roads=("iso-C", "rough")),
+            quick=dict(duration=30.0, cargos=(9000.0,), roads=("iso-C",)),
         ),
         Study(
             "pareto",

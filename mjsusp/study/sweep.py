@@ -63,7 +63,7 @@ BATCH_STEPS = 5_000_000  # physics steps a batch holds, runs × steps: a constan
 # the thesis's 180 s runs at 1 ms go 25 to a batch
 IDENTITY_COLUMNS = ("controller", "cargo", "road", "speed", "seed", "duration", "mode", "dt")
 #: The last columns of ``results.csv``, after every other (added later: the columns before them keep their order).
-TRAILING_COLUMNS = ("comfort", "pitch_stability")
+TRAILING_COLUMNS = ("comfort", "pitch_stability", "cost")
 CONNECT_TIMEOUT = 5.0  # s: to reach a dask scheduler and hear it answer as one (connection, handshake, identity)
 
 
@@ -98,7 +98,7 @@ def _check_size(runs: int, shape: str = "") -> None:
 #: existed keep their keys.
 KEYED_WHEN_SET = ("engine_torque", "engine_off_at")
 #: The same for the design's fields (a semi-active design's rule).
-DESIGN_KEYED_WHEN_SET = ("skyhook", "parameters")
+DESIGN_KEYED_WHEN_SET = ("skyhook", "parameters", "preview")
 
 
 def configuration(spec: RunSpec) -> dict[str, Any]:
@@ -163,7 +163,7 @@ def record(result: RunResult) -> dict[str, Any]:
     row = flat_row(result.summary) | run_metrics(result, truck)
     design = spec.design()
     if design.weights is not None:  # the design's own cost, J at the run's end (eqs 5-14/6-28)
-        index = performance_index(result, design.approach, design.weights, truck)
+        index = performance_index(result, design.gain_approach, design.weights, truck)
         row["performance_index"] = float((index["total"] if isinstance(index, dict) else index)[-1])
     row |= trailing_columns(result.summary)
     return {"key": run_key(spec), "configuration": configuration(spec), "summary": result.summary, "row": row}
@@ -173,11 +173,13 @@ def trailing_columns(summary: dict[str, Any]) -> dict[str, Any]:
     """The last columns of a run's row (``TRAILING_COLUMNS``): ``comfort``, the summary's (ISO 2631-1 Wk RMS at the
     cab, m/s²), and ``pitch_stability``, whether the design holds the truck up in pitch with its CG above the hubs:
     ``driving.pitch_stability.stable`` of a complex-model run, None (an empty cell) at constant speed, where the
-    hubs are at the pitch axis's height (no overturning weight: docs/design.md section 10.4)."""
+    hubs are at the pitch axis's height (no overturning weight: docs/design.md section 10.4); and ``cost``, the
+    summary's (the design's own quadratic cost per second; empty for a design without weights)."""
     stability = (summary.get("driving") or {}).get("pitch_stability")
     return {
         "comfort": summary.get("comfort"),
         "pitch_stability": None if stability is None else bool(stability["stable"]),
+        "cost": summary.get("cost"),
     }
 
 
