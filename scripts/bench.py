@@ -158,6 +158,23 @@ def preview_speed(base: RunSpec, raws: dict[str, float], repeat: int) -> None:
               f"ratio to raw mj_step {raws[mode] / times[1]:.2f}")  # fmt: skip
 
 
+def mpc_speed(base: RunSpec, raws: dict[str, float], repeat: int) -> None:
+    """An MPC run (horizon 20 at 200 Hz: a QP of 42 variables and 80 travel rows every 5 steps) per physics step
+    against raw mj_step (goal >= 0.2), alone and as a batch of 32 on both cores (goal >= 0.5)."""
+    print("\nMPC (ride_quality_half_mpc: horizon 20 at 200 Hz), limited mode, per physics step, against raw mj_step:")
+    spec = dataclasses.replace(base, mode="limited", controller="ride_quality_half_mpc")
+    simulate(dataclasses.replace(spec, duration=0.1), progress=False)  # its plan and the law loaded once
+    one = best(lambda: simulate(spec, progress=False), repeat) / spec.nstep
+    print(f"  one run: {one * 1e6:6.2f} us   ratio {raws['limited'] / one:.2f} (goal >= 0.2)")
+    specs = [dataclasses.replace(spec, seed=i, cargo=CARGOS[i % len(CARGOS)]) for i in range(32)]
+    wall = best(lambda: simulate_many(specs, nthread=2, progress=False), 1)
+    per = wall / (32 * spec.nstep)
+    print(
+        f"  a batch of 32, both cores: {per * 1e6:6.2f} us a truck-step   ratio {raws['limited'] / per:.2f} "
+        "(goal >= 0.5)"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=2)
@@ -192,6 +209,7 @@ def main() -> None:
               f"run {run * 1e6:5.2f} us   ratio {raw / run:.2f} ({bare[mode] / run:.2f} timers off)")  # fmt: skip
 
     preview_speed(base, raws, args.repeat)
+    mpc_speed(base, raws, args.repeat)
 
     print("\nthe complex model batched (runs of 4 s, prepared beforehand), per truck-step, against raw mj_step:")
     for n in (1, 8, 32, 128):

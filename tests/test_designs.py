@@ -28,8 +28,16 @@ PREVIEW = {
 }
 
 
+#: the model-predictive designs (tests/test_mpc.py)
+MPC = {
+    f"{weights}_half_{kind}"
+    for weights in ("ride_quality", "road_holding")
+    for kind in ("mpc", "levelled_mpc", "preview_mpc")
+}
+
+
 def test_shipped_designs_are_the_fixed_names():
-    assert set(shipped_design_names()) == EXPECTED | LEVELLED | SEMI_ACTIVE | PREVIEW
+    assert set(shipped_design_names()) == EXPECTED | LEVELLED | SEMI_ACTIVE | PREVIEW | MPC
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED - {"passive"}))

@@ -24,6 +24,8 @@ RUNS = [
         ("ride_quality_half_levelled", ("nonlinear",)),
         ("ride_quality_half_preview", ("linear",)),
         ("ride_quality_half_levelled_preview", ("nonlinear",)),
+        ("ride_quality_half_preview_mpc", ("limited",)),
+        ("ride_quality_half_levelled_mpc", ("nonlinear",)),
     )
     for mode in modes
 ]
@@ -96,7 +98,7 @@ def _expand_key_cell(cell: str, meaning: str, columns: list[str]) -> list[str]:
 def _applies(modes_cell: str, design, mode: str) -> bool:
     """Whether a key whose modes cell is ``modes_cell`` belongs to a run of ``design`` in ``mode``."""
     words = [word.strip() for word in modes_cell.replace("`", "").split(",")]
-    known = {"all", "const.", *MODES, "integral action", "skyhook", "preview"}
+    known = {"all", "const.", *MODES, "integral action", "skyhook", "preview", "mpc"}
     assert set(words) <= known, f"docs/design.md section 7: unknown modes cell {modes_cell!r}"
     named = [word for word in words if word in ("all", "const.", *MODES)]
     in_mode = not named or any(
@@ -107,6 +109,8 @@ def _applies(modes_cell: str, design, mode: str) -> bool:
     if "skyhook" in words and design.approach != "skyhook":
         return False
     if "preview" in words and design.preview is None:
+        return False
+    if "mpc" in words and design.approach != "mpc":
         return False
     return in_mode
 

@@ -108,7 +108,8 @@ def test_comfort_of_a_sinusoid_is_its_rms_times_wk():
     t = np.arange(0, 60.0 + dt / 2, dt)
     signal = amplitude * np.sin(2 * math.pi * frequency * t)
     recorder = StatisticsRecorder()
-    run = SimpleNamespace(spec=SimpleNamespace(dt=dt), design=SimpleNamespace(weights=None))  # no cost to weigh
+    truck_model = SimpleNamespace(truck=SimpleNamespace(vehicle=Vehicle()))  # its bushings' travel
+    run = SimpleNamespace(spec=SimpleNamespace(dt=dt), design=SimpleNamespace(weights=None), truck_model=truck_model)
     for start in range(0, t.size - 1, 4096):  # chunks share their end snapshot, as the engine's do
         stop = min(start + 4096, t.size - 1)
         n = stop - start + 1

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from mjsusp.laws import lqr, passive, skyhook
+from mjsusp.laws import lqr, mpc, passive, skyhook
 from mjsusp.laws.family import LawFamily
 
 #: The shipped families, in the order the engine numbers them.
-FAMILIES: list[LawFamily] = [passive.FAMILY, lqr.FAMILY, skyhook.FAMILY]
+FAMILIES: list[LawFamily] = [passive.FAMILY, lqr.FAMILY, skyhook.FAMILY, mpc.FAMILY]
 
 
 def register(family: LawFamily) -> LawFamily:

@@ -227,6 +227,7 @@ class StatisticsRecorder:
         self._wk_squares = 0.0
         self._cost: np.ndarray | None = None  # M of the design's cost on (x, u), once a run is seen
         self._cost_sum = 0.0
+        self._bushing_steps = [0, 0]
 
     def record(self, run: PreparedRun, chunk: Chunk) -> None:
         columns = chunk.columns
@@ -237,7 +238,9 @@ class StatisticsRecorder:
             self._peaks[name] = max(self._peaks[name], float(np.max(np.abs(values), initial=0.0)))
         self._weigh(columns[COMFORT_COLUMN][rows], run.spec.dt)
         self._add_cost(run, columns, rows)
-        for axle, suffix in enumerate("fr"):
+        bushings = run.truck_model.truck.vehicle.bushings
+        for axle, (suffix, travel) in enumerate(zip("fr", (bushings.travel_front, bushings.travel_rear))):
+            self._bushing_steps[axle] += int(np.count_nonzero(np.abs(columns[f"susp_defl_{suffix}"][rows]) > travel))
             force = columns[f"tire_force_{suffix}"][rows]
             self._tire_min[axle] = min(self._tire_min[axle], float(np.min(force, initial=math.inf)))
             self._liftoff_steps[axle] += int(np.count_nonzero(force <= 0.0))
@@ -288,6 +291,7 @@ class StatisticsRecorder:
         }
         result["tire_force_min"] = {"front": self._tire_min[0], "rear": self._tire_min[1]}
         result["liftoff_time"] = {"front": self._liftoff_steps[0] * dt, "rear": self._liftoff_steps[1] * dt}
+        result["bushing_time"] = {"front": self._bushing_steps[0] * dt, "rear": self._bushing_steps[1] * dt}
         return result
 
 

@@ -222,6 +222,9 @@ def constant_speed_design(design: ControllerDesign, cargo: float) -> ControllerD
     if design.integral is None and design.plant == DEFAULT_PLANT:
         return design
     changes = dict(plant=DEFAULT_PLANT, integral=None, schedule=None, design_cargo=float(cargo))
+    if design.approach == "mpc":  # its plan is made on its LQR twin: unlevelled alike
+        twin = dataclasses.replace(design.parameters.lqr, **changes)
+        changes["parameters"] = dataclasses.replace(design.parameters, lqr=twin)
     return dataclasses.replace(design, name=f"{design.name}_unlevelled", **changes)
 
 

@@ -37,11 +37,14 @@ PASSIVE_DAMPING = (FRONT_AXLE.suspension_damping, REAR_AXLE.suspension_damping) 
 
 @dataclass(frozen=True)
 class Family:
-    """Designs searched alike: ``approach`` (quarter or half) and the design file's other keys (``template``)."""
+    """Designs searched alike: ``approach`` (quarter or half) and the design file's other keys (``template``); a
+    family with ``grid`` False has its shipped designs evaluated and none searched (MPC: a plan a design is a QP a
+    plan, too slow to search a grid of)."""
 
     name: str
     approach: str
     template: dict[str, Any] = field(default_factory=dict)
+    grid: bool = True
 
     @property
     def scheduled(self) -> bool:
@@ -85,7 +88,9 @@ def families() -> list[Family]:
         table = data.get("skyhook")
         if data.get("approach") == "skyhook" and isinstance(table, dict):
             found.append(Family("skyhook", "skyhook", {"b_min": table.get("b_min"), "b_max": table.get("b_max")}))
-    return found + _preview_families(found)
+    found += _preview_families(found)
+    shipped_mpc = {_family_name(_read_toml(path)) for path in controllers_dir().glob("*_mpc.toml")}
+    return found + [Family(name, "mpc", grid=False) for name in sorted(shipped_mpc)]
 
 
 def _preview_families(found: Sequence[Family]) -> list[Family]:
@@ -219,7 +224,9 @@ def shipped(cargo: float, names: Sequence[str]) -> list[Candidate]:
         family = _family_name(data)
         if family != "passive" and family not in names:
             continue
-        source = {"passive": "passive", "skyhook": "shipped"}.get(family, "shipped" if "preview" in data else "thesis")
+        source = {"passive": "passive", "skyhook": "shipped"}.get(
+            family, "shipped" if "preview" in data or data.get("approach") == "mpc" else "thesis"
+        )
         point = (skyhook_point(data["skyhook"]["c_sky"]),) if family == "skyhook" else ()
         text = path.read_text(encoding="utf-8")
         out.append(Candidate(data, path.stem, family, source, float(cargo), point, text=text))
@@ -235,7 +242,8 @@ def candidates(settings: Settings) -> list[Candidate]:
     for cargo in settings.cargos:
         out += [c for c in shipped(cargo, names) if settings.thesis or c.source == "passive"]
         for family in chosen:
-            out += searched(family, settings, cargo)
+            if family.grid:
+                out += searched(family, settings, cargo)
     return out
 
 

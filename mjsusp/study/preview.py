@@ -145,7 +145,7 @@ def preview_study(
     out: str | Path,
     cargos: Sequence[float] = (0.0, 9000.0, 18000.0),
     roads: Sequence[str] = ("iso-C", "rough"),
-    duration: float = 120.0,
+    duration: float = 60.0,
     scheduler: str | None = None,
     progress: bool | None = None,
     families: Sequence[tuple[str, str]] = FAMILIES,
@@ -159,20 +159,20 @@ def preview_study(
     run_sweep([row["spec"] for row in planned], out / FOLDER, scheduler=scheduler, progress=progress)
     store = Store(out / FOLDER)
     rows = [_row(p, store.get(run_key(p["spec"]))) for p in planned]
-    write_csv(rows, out / "preview.csv")
+    write_rows(rows, out / "preview.csv")
     preview_figure(rows, out / "preview.png")
     return rows
 
 
-def write_csv(rows: Sequence[dict[str, Any]], path: Path) -> Path:
-    """``rows`` as CSV with ``COLUMNS`` (empty cells for None), written atomically."""
+def write_rows(rows: Sequence[dict[str, Any]], path: Path, columns: Sequence[str] = COLUMNS) -> Path:
+    """``rows`` as CSV with ``columns`` (empty cells for None), written atomically."""
     import csv
     import io
 
     buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=COLUMNS, lineterminator="\n")
+    writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
     writer.writeheader()
     for row in rows:
-        writer.writerow({k: "" if row[k] is None else row[k] for k in COLUMNS})
+        writer.writerow({k: "" if row[k] is None else row[k] for k in columns})
     write_atomically(path, buffer.getvalue())
     return path

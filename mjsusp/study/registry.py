@@ -163,6 +163,15 @@ def _preview(session: Session) -> str:
     return section(rows, session.out, out / "preview.png", settings["duration"])
 
 
+def _mpc(session: Session) -> str:
+    from mjsusp.study.mpc import mpc_study
+    from mjsusp.study.mpc_report import section
+
+    out = session.out / "mpc"
+    rows = mpc_study(out, scheduler=session.scheduler, progress=session.progress, **session.settings("mpc"))
+    return section(rows, session.out, out / "mpc.png")
+
+
 def _pareto(session: Session) -> str:
     from mjsusp.study.pareto import pareto_experiment
 
@@ -229,8 +238,26 @@ STUDIES: dict[str, Study] = {
             "preview",
             "what preview buys",
             _preview,
-            full=dict(duration=120.0, cargos=(0.0, 9000.0, 18000.0), roads=("iso-C", "rough")),
+            full=dict(duration=60.0, cargos=(0.0, 9000.0, 18000.0), roads=("iso-C", "rough")),
             quick=dict(duration=30.0, cargos=(9000.0,), roads=("iso-C",)),
+        ),
+        Study(
+            "mpc",
+            "MPC within the actuators' limits",
+            _mpc,
+            full=dict(duration=60.0),
+            quick=dict(
+                duration=20.0,
+                cases=(("custom", 18000.0), ("iso-C", 9000.0)),
+                horizons=(1, 20),
+                rates=(200.0,),
+                families=(
+                    ("ride_quality_half_mpc", "ride_quality_half", "limited"),
+                    ("ride_quality_half_preview_mpc", "ride_quality_half_preview", "limited"),
+                    ("ride_quality_half_levelled_mpc", "ride_quality_half_levelled", "nonlinear"),
+                ),
+            ),
+            in_report=False,
         ),
         Study(
             "pareto",
