@@ -42,6 +42,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from mjsusp.laws.designs import load_design
 from mjsusp.model.mjcf import TruckModel, exported_spec
 from mjsusp.rollout import RunSpec, prepare, simulate, simulate_many, simulate_prepared_many
 from mjsusp.sim.native import timers_off
@@ -162,7 +163,10 @@ def mpc_speed(base: RunSpec, raws: dict[str, float], repeat: int) -> None:
     """An MPC run (horizon 20 at 200 Hz: a QP of 42 variables and 80 travel rows every 5 steps) per physics step
     against raw mj_step (goal >= 0.2), alone and as a batch of 32 on both cores (goal >= 0.5)."""
     print("\nMPC (ride_quality_half_mpc: horizon 20 at 200 Hz), limited mode, per physics step, against raw mj_step:")
-    spec = dataclasses.replace(base, mode="limited", controller="ride_quality_half_mpc")
+    shipped = load_design("ride_quality_half_mpc")  # horizon 20 at 1 kHz; timed here at 200 Hz, the goal's plan
+    settings = dataclasses.replace(shipped.parameters.settings, horizon=20, rate=200.0)
+    design = dataclasses.replace(shipped, parameters=dataclasses.replace(shipped.parameters, settings=settings))
+    spec = dataclasses.replace(base, mode="limited", controller=design)
     simulate(dataclasses.replace(spec, duration=0.1), progress=False)  # its plan and the law loaded once
     one = best(lambda: simulate(spec, progress=False), repeat) / spec.nstep
     print(f"  one run: {one * 1e6:6.2f} us   ratio {raws['limited'] / one:.2f} (goal >= 0.2)")

@@ -32,7 +32,8 @@ def _at(name: str, **settings) -> object:
 def test_an_mpc_file_is_read_and_checked(tmp_path):
     design = load_design("ride_quality_half_mpc")
     assert (design.approach, design.gain_approach, design.weights.name) == ("mpc", "half", "ride_quality")
-    assert design.parameters.settings == plan_module.MpcSettings(horizon=20, rate=200.0, travel=0.1, penalty=1e4)
+    assert design.parameters.settings == plan_module.MpcSettings(horizon=20, rate=1000.0, travel=0.1, penalty=1e4)
+    assert load_design("ride_quality_half_preview_mpc").parameters.settings.horizon == 50
     path = tmp_path / "m.toml"
     for body, message in (
         ('approach = "mpc"\nweights = "ride_quality"\n[mpc]\nhorizon = 0\n', r"mpc.horizon = 0 is outside 1..100"),
@@ -71,7 +72,7 @@ def test_every_horizon_gives_horizon_ones_trace_when_no_limit_binds():
     the continuous-time LQR of the same weights (their gains differ by 4.4 %; measured: the states and
     accelerations within 5.2 % of their range, zddot_cg the largest; the powers, products of two of them, within
     10.7 %, damper_power_r), its cost 2.3 % below (the LQR of the cost as the loop samples it)."""
-    designs = [_at("ride_quality_half_mpc", horizon=h) for h in (1, 5, 20, 50)]
+    designs = [_at("ride_quality_half_mpc", horizon=h, rate=200.0) for h in (1, 5, 20, 50)]
     runs = simulate_many([RunSpec(controller=d, cargo=9000.0, road="iso-C", mode="linear", duration=5.0)
                           for d in designs], progress=False)  # fmt: skip
     reference = runs[0].trace
@@ -106,7 +107,7 @@ def test_the_limits_hold_at_every_step_and_travel_stays_in_the_bushings():
     assert planned.summary["cost"] < clipped.summary["cost"]
 
 
-def _snapshot_plan(name: str, push: float):
+def _snapshot_plan(name, push: float):
     """A plan made from a real sensor snapshot: the truck's model at rest on the custom road, its body pushed down
     at ``push`` m/s against its axles (the suspensions compressing at that speed), the law's step called once; its
     QP's data as the law left them."""
@@ -132,7 +133,7 @@ def test_a_recorded_plans_qp_is_the_one_an_independent_solver_finds(push):
     SLSQP, a solver of another kind: the same minimiser to 1e-5 of the bounds' scale and the same objective to 1e-6;
     with the suspension compressing at 1.5 m/s the first move's power bound P/|v| is active, and DAQP's solution
     has no residual."""
-    params, state = _snapshot_plan("ride_quality_half_mpc", push)
+    params, state = _snapshot_plan(_at("ride_quality_half_mpc", rate=200.0), push)
     nz, horizon = int(params[mpc.NZ]), int(params[mpc.HORIZON])
     rows = 4 * horizon
     H = mpc._block(params, mpc.AT_H, nz, nz)
@@ -157,7 +158,7 @@ def test_a_recorded_plans_qp_is_the_one_an_independent_solver_finds(push):
 def test_a_plan_past_its_iteration_limit_falls_back_to_the_clipped_lqr():
     """With DAQP held to one iteration, the custom road's bumps at 18 t make plans fail; they take the clipped
     sampled LQR, the run goes on within the limits, and the summary counts them."""
-    design = _at("ride_quality_half_mpc", iterations=1)
+    design = _at("ride_quality_half_mpc", iterations=1, rate=200.0)
     result = simulate(RunSpec(controller=design, cargo=18000.0, road="custom", duration=30.0, mode="limited"))
     plans = result.summary["law"]["mpc"]
     assert 0 < plans["qp_failures"] < plans["plans"] == 30.0 / 0.005 + 1
@@ -191,5 +192,5 @@ def test_a_levelled_mpc_design_runs_in_the_complex_model_only():
         simulate(RunSpec(controller="ride_quality_half_levelled_mpc", road="flat", duration=0.1, mode="limited"))
     spec = dataclasses.replace(RunSpec(controller="ride_quality_half_levelled_mpc", road="flat", duration=0.5))
     summary = simulate(spec, progress=False).summary
-    assert summary["law"]["scheduled"] and summary["law"]["mpc"]["plans"] == 101
+    assert summary["law"]["scheduled"] and summary["law"]["mpc"]["plans"] == 501  # 0.5 s at 1 kHz
     assert len(summary["law"]["integral_end"]) == 2

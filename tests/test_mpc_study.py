@@ -16,7 +16,7 @@ def test_the_grid_has_the_clipped_lqr_then_the_horizons_then_the_rates():
     labels = [(r["horizon"], r["rate"]) for r in rows]
     assert labels[0] == (0, 0.0) and rows[0]["spec"].controller.name == "ride_quality_half"
     assert labels[1:6] == [(h, 200.0) for h in study.HORIZONS]
-    assert labels[6:] == [(20, 100.0), (20, 500.0), (20, 1000.0)]
+    assert labels[6:] == [(20, 100.0), (20, 500.0), (20, 1000.0)]  # the shipped plan, 20 at 1 kHz, among them
     assert rows[1]["spec"].controller.parameters.settings.horizon == 1 and rows[0]["spec"].duration == 130.0
     assert study.grid((("iso-C", 0.0),), 10.0, study.FAMILIES[:1])[0]["spec"].duration == 10.0
 

@@ -23,7 +23,7 @@ def test_reproduce_quick_writes_its_report(cli, tmp_path):
     titles = dict(enumerate((s.title for s in report_studies()), start=1))
     starts = [n for line in log for n, t in titles.items() if line.startswith(f"[{n}/9] {t} ...")]
     ends = [n for line in log for n, t in titles.items() if re.match(rf"\[{n}/9\] {re.escape(t)} done in ", line)]
-    assert starts == list(range(1, 9)) and [n for n in ends if n != 1] == list(range(2, 9))  # the report's order
+    assert starts == list(range(1, 10)) and [n for n in ends if n != 1] == list(range(2, 10))  # the report's order
     assert any(re.fullmatch(r"\[1/9\] gain-set study done in \d+\.\d s \(in the background\)", line) for line in log)
     assert any(line.startswith("[1/9]   sweep: ") for line in log)  # the gain-set study's own lines say whose
     for number, title in enumerate(("ride indices", "energy by event"), start=2):

@@ -2,14 +2,17 @@
 within the actuators' limits").
 
 Each shipped MPC family against the clipped LQR of the same weights (``horizon`` 0 in the rows: the LQR the family
-plans on, with the same preview where the family has it): the horizons of ``HORIZONS`` at the shipped rate, and the
-rates of ``RATES`` at the shipped horizon; on the custom road at 0 and 18 000 kg and ISO C and the rough road at
+plans on, with the same preview where the family has it): the horizons of ``HORIZONS`` at ``GRID_RATE``, and the
+rates of ``RATES`` at ``GRID_HORIZON``; on the custom road at 0 and 18 000 kg and ISO C and the rough road at
 0, 9 000 and 18 000 kg; the constant-speed families in ``limited`` mode, the levelled ones in the complex model.
 The runs go through the sweep (:func:`mjsusp.study.sweep.run_sweep`: cached, resumable, batched) under
-``DIR/mpc_runs``. A row's ``cost`` and ``comfort`` are the summary's, ``energy_drawn`` the supply's net draw (J),
-``peak_travel_*`` the largest |deflection| from static (m), ``bushing_time`` the time either axle spent beyond its
-bushings' travel (s), ``qp_failures`` the plans that fell back to the clipped LQR, ``solve_time_*`` DAQP's own
-clock over the plans (s; empty for the LQR).
+``DIR/mpc_runs``. The shipped designs' plans are among the rows: horizon 20 at 1 kHz (without preview: at 200 Hz the
+force held 5 ms costs 3–13 % on the random roads, where the limits hardly bind) and, with preview, horizon 50 at 200
+Hz (0.25 s of the road ahead: the longest look the grid has, the best cost in all 8 cases). A row's ``cost`` and
+``comfort`` are the summary's, ``energy_drawn`` the supply's net draw (J), ``peak_travel_*`` the largest
+|deflection| from static (m), ``bushing_time`` the time either axle spent beyond its bushings' travel (s),
+``qp_failures`` the plans that fell back to the clipped LQR, ``solve_time_*`` DAQP's own clock over the plans (s;
+empty for the LQR).
 """
 
 from __future__ import annotations
@@ -25,6 +28,8 @@ from mjsusp.study.preview import write_rows
 
 HORIZONS = (1, 5, 10, 20, 50)
 RATES = (100.0, 200.0, 500.0, 1000.0)
+#: the horizons are swept at this rate, the rates at this horizon (the shipped designs' plans lie on these lines)
+GRID_RATE, GRID_HORIZON = 200.0, 20
 #: (family, its clipped LQR, mode)
 FAMILIES = (
     ("ride_quality_half_mpc", "ride_quality_half", "limited"),
@@ -60,12 +65,11 @@ def grid(
     horizons: Sequence[int] = HORIZONS,
     rates: Sequence[float] = RATES,
 ) -> list[dict[str, Any]]:
-    """The rows before they run: at each road and cargo, each family's clipped LQR, its horizons at the shipped
-    rate and its rates at the shipped horizon."""
+    """The rows before they run: at each road and cargo, each family's clipped LQR, its horizons at ``GRID_RATE``
+    and its rates at ``GRID_HORIZON``."""
     rows = []
     for family, lqr, mode in families:
-        shipped = load_design(family).parameters.settings
-        points = [(h, shipped.rate) for h in horizons] + [(shipped.horizon, r) for r in rates if r != shipped.rate]
+        points = [(h, GRID_RATE) for h in horizons] + [(GRID_HORIZON, r) for r in rates if r != GRID_RATE]
         for road, cargo in cases:
             length = DURATIONS.get(road, duration)
             designs = [(0, 0.0, load_design(lqr))] + [(h, r, design_at(family, h, r)) for h, r in points]

@@ -9,6 +9,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from mjsusp.study.tables import signed_percent
+
 
 def groups(rows: Sequence[dict[str, Any]]) -> dict[tuple[str, str, float], list[dict[str, Any]]]:
     """The rows by (family, road, cargo), the clipped LQR first."""
@@ -59,10 +61,6 @@ def mpc_figure(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     return save_figure(figure, path)
 
 
-def _pct(fraction: float) -> str:
-    return f"{100 * fraction:+.1f} %"
-
-
 def horizon_table(rows: Sequence[dict[str, Any]], road: str, cargo: float) -> str:
     """Each family's clipped LQR and its horizons and rates at ``cargo`` on ``road``."""
     from mjsusp.study.tables import markdown_table
@@ -76,7 +74,7 @@ def horizon_table(rows: Sequence[dict[str, Any]], road: str, cargo: float) -> st
             label = "clipped LQR" if not row["horizon"] else f"{row['horizon']} @ {row['rate']:g} Hz"
             table.append({
                 "family": family, "plan": label,
-                "cost": f"{row['cost']:.4g} ({_pct(row['cost'] / lqr['cost'] - 1)})",
+                "cost": f"{row['cost']:.4g} ({signed_percent(row['cost'] / lqr['cost'] - 1)})",
                 "comfort m/s²": f"{row['comfort']:.4f}",
                 "drawn kJ": f"{row['energy_drawn'] / 1e3:,.1f}",
                 "peak travel mm": f"{1e3 * row['peak_travel_f']:.0f} / {1e3 * row['peak_travel_r']:.0f}",
@@ -131,10 +129,10 @@ def section(rows: Sequence[dict[str, Any]], out: Path, figure: Path) -> str:
     lines.append("Over every road and cargo, each family's shipped plan against its clipped LQR:")
     lines.append("")
     for family, entry in verdicts(rows).items():
+        cost = f"{signed_percent(min(entry['cost']))} to {signed_percent(max(entry['cost']))}"
+        energy = f"{signed_percent(min(entry['energy']))} to {signed_percent(max(entry['energy']))}"
         lines.append(
-            f"* {family}: its cost lower in {entry['lower']} of {entry['cases']} cases ({_pct(min(entry['cost']))} "
-            f"to {_pct(max(entry['cost']))}), energy drawn {_pct(min(entry['energy']))} to "
-            f"{_pct(max(entry['energy']))}; no longer beyond the bushings than the LQR in {entry['inside']} of "
-            f"{entry['cases']}."
+            f"* {family}: its cost lower in {entry['lower']} of {entry['cases']} cases ({cost}), energy drawn "
+            f"{energy}; no longer beyond the bushings than the LQR in {entry['inside']} of {entry['cases']}."
         )
     return "\n".join(lines) + "\n"

@@ -8,6 +8,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from mjsusp.study.tables import signed_percent
+
 #: where a row without preview sits on the figure's time axis, s
 NONE_AT = -0.08
 
@@ -54,10 +56,6 @@ def preview_figure(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     return save_figure(figure, path)
 
 
-def _pct(fraction: float) -> str:
-    return f"{100 * fraction:+.1f} %"
-
-
 def gains_table(rows: Sequence[dict[str, Any]], cargo: float, road: str) -> str:
     """Each family's cost, comfort and energy drawn at each preview time, at ``cargo`` on ``road``, against no
     preview."""
@@ -75,10 +73,11 @@ def gains_table(rows: Sequence[dict[str, Any]], cargo: float, road: str) -> str:
                 [
                     family,
                     time if time == "none" else f"{float(time):.3g}",
-                    f"{row['cost']:.4g} ({_pct(row['cost'] / base['cost'] - 1)})",
+                    f"{row['cost']:.4g} ({signed_percent(row['cost'] / base['cost'] - 1)})",
                     "" if predicted is None else f"{predicted:.4g}",
-                    f"{row['comfort']:.4f} ({_pct(row['comfort'] / base['comfort'] - 1)})",
-                    f"{row['energy_drawn'] / 1e3:,.1f} ({_pct(row['energy_drawn'] / base['energy_drawn'] - 1)})",
+                    f"{row['comfort']:.4f} ({signed_percent(row['comfort'] / base['comfort'] - 1)})",
+                    f"{row['energy_drawn'] / 1e3:,.1f} "
+                    f"({signed_percent(row['energy_drawn'] / base['energy_drawn'] - 1)})",
                 ]
             )
     header = ["family", "preview s", "cost (vs none)", "predicted", "comfort m/s² (vs none)", "drawn kJ (vs none)"]

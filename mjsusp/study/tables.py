@@ -82,6 +82,11 @@ def split_columns(columns: Sequence[str], keys: Sequence[str] = (), max_columns:
     return [keys + rest[i : i + room] for i in range(0, len(rest), room)]
 
 
+def signed_percent(fraction: float) -> str:
+    """A change as a signed percentage, one decimal: 0.123 → "+12.3 %"."""
+    return f"{100 * fraction:+.1f} %"
+
+
 def markdown_table(
     rows: list[dict[str, Any]],
     columns: Sequence[str] | None = None,
