@@ -159,24 +159,29 @@ def preview_speed(base: RunSpec, raws: dict[str, float], repeat: int) -> None:
               f"ratio to raw mj_step {raws[mode] / times[1]:.2f}")  # fmt: skip
 
 
+def _at_200_hz(name: str):
+    """A shipped MPC design with its plan at horizon 20 and 200 Hz (the goal's plan)."""
+    shipped = load_design(name)
+    settings = dataclasses.replace(shipped.parameters.settings, horizon=20, rate=200.0)
+    return dataclasses.replace(shipped, parameters=dataclasses.replace(shipped.parameters, settings=settings))
+
+
 def mpc_speed(base: RunSpec, raws: dict[str, float], repeat: int) -> None:
     """An MPC run (horizon 20 at 200 Hz: a QP of 42 variables and 80 travel rows every 5 steps) per physics step
-    against raw mj_step (goal >= 0.2), alone and as a batch of 32 on both cores (goal >= 0.5)."""
-    print("\nMPC (ride_quality_half_mpc: horizon 20 at 200 Hz), limited mode, per physics step, against raw mj_step:")
-    shipped = load_design("ride_quality_half_mpc")  # horizon 20 at 1 kHz; timed here at 200 Hz, the goal's plan
-    settings = dataclasses.replace(shipped.parameters.settings, horizon=20, rate=200.0)
-    design = dataclasses.replace(shipped, parameters=dataclasses.replace(shipped.parameters, settings=settings))
-    spec = dataclasses.replace(base, mode="limited", controller=design)
-    simulate(dataclasses.replace(spec, duration=0.1), progress=False)  # its plan and the law loaded once
-    one = best(lambda: simulate(spec, progress=False), repeat) / spec.nstep
-    print(f"  one run: {one * 1e6:6.2f} us   ratio {raws['limited'] / one:.2f} (goal >= 0.2)")
-    specs = [dataclasses.replace(spec, seed=i, cargo=CARGOS[i % len(CARGOS)]) for i in range(32)]
-    wall = best(lambda: simulate_many(specs, nthread=2, progress=False), 1)
-    per = wall / (32 * spec.nstep)
-    print(
-        f"  a batch of 32, both cores: {per * 1e6:6.2f} us a truck-step   ratio {raws['limited'] / per:.2f} "
-        "(goal >= 0.5)"
-    )
+    against raw mj_step (goal >= 0.2), and a batch of 32 on both cores (goal >= 0.5): the levelled MPC in the complex
+    model, whose batches share the cores, and the constant-speed one, whose batches' recorders bound them (an LQR
+    batch of 32 there runs at about 0.6)."""
+    print("\nMPC (horizon 20 at 200 Hz), per physics step, against raw mj_step:")
+    for mode, name in (("limited", "ride_quality_half_mpc"), ("nonlinear", "ride_quality_half_levelled_mpc")):
+        spec = dataclasses.replace(base, mode=mode, controller=_at_200_hz(name))
+        simulate(dataclasses.replace(spec, duration=0.1), progress=False)  # its plan and the law loaded once
+        one = best(lambda spec=spec: simulate(spec, progress=False), repeat) / spec.nstep
+        specs = [dataclasses.replace(spec, seed=i, cargo=CARGOS[i % len(CARGOS)]) for i in range(32)]
+        wall = best(lambda specs=specs: simulate_many(specs, nthread=2, progress=False), 1)
+        per = wall / (32 * spec.nstep)
+        print(f"  {mode:<9} {name}: one run {one * 1e6:6.2f} us, ratio {raws[mode] / one:.2f} (goal >= 0.2); "
+              f"a batch of 32 on both cores {per * 1e6:6.2f} us a truck-step, ratio {raws[mode] / per:.2f} "
+              "(goal >= 0.5)")  # fmt: skip
 
 
 def main() -> None:
