@@ -16,12 +16,14 @@ laws do (velocities centred, the tire deflections against the road under the whe
 velocities about the road's mean climb and its integrators ξ), the road's velocities over the horizon W (from the
 previewed points where the design has ``[preview]``, at the truck's own speed; else 0: the road under the wheels
 held), and the bounds: each actuator's force limit and its power limit's P/|v̂_k| (v̂_0 measured, v̂_k the last
-plan's prediction). It solves the QP with DAQP (:mod:`mjsusp.laws.qp`), warm-started from the last plan's active
-set, and holds u₀ until the next plan; every step the exact power limit |F·v| ≤ P clips the held force on the
-velocity of that step (:func:`mjsusp.laws.family.power_limited_force`), as every law's command is clipped. A plan
-whose QP is not solved to optimality (DAQP's exit flag below 1) takes the clipped sampled LQR, u₀ = −K·x₀ within the
-bounds, and is counted: the summary's ``law.mpc`` says how many plans there were, how many fell back, the QPs'
-worst constraint residual and their mean iterations. The dampers stay passive.
+plan's prediction). Where the QP's unconstrained optimum −H⁻¹f breaks no constraint it is the QP's solution (a
+convex QP: most plans on a random road, where the limits hardly bind); else DAQP solves it (:mod:`mjsusp.laws.qp`),
+warm-started from the last plan's active set. The law holds u₀ until the next plan; every step the exact power limit
+|F·v| ≤ P clips the held force on the velocity of that step (:func:`mjsusp.laws.family.power_limited_force`), as
+every law's command is clipped. A plan whose QP is not solved to optimality (DAQP's exit flag below 1) takes the
+clipped sampled LQR, u₀ = −K·x₀ within the bounds, and is counted: the summary's ``law.mpc`` says how many plans
+there were, how many fell back, the QPs' worst constraint residual and their mean iterations. The dampers stay
+passive.
 """
 
 from __future__ import annotations
@@ -65,18 +67,19 @@ from mjsusp.model.mjcf import TruckModel, hub_rest_height
  DEFLECTION_F, DEFLECTION_R, DAMPING_F, DAMPING_R, INTEGRAL, CLIMB_FILTER, POINTS, POINT_FIRST, POINT_SPACING,
  ADDRESS, SAMPLE_TIME, WHEELBASE, TRAVEL) = range(25)  # fmt: skip
 #: the blocks after the header, each one's start in the header's entry AT_<block>
-MATRICES = ("H", "F_x", "F_w", "G", "T_x", "T_w", "V_x", "V_u", "V_w", "K", "scale", "columns", "velocity")
-(AT_H, AT_FX, AT_FW, AT_G, AT_TX, AT_TW, AT_VX, AT_VU, AT_VW, AT_K, AT_SCALE, AT_COLUMNS, AT_VELOCITY) = range(
-    25, 25 + len(MATRICES)
-)
+MATRICES = (
+    "H", "F_x", "F_w", "G", "T_x", "T_w", "V_x", "V_u", "V_w", "K", "scale", "columns", "velocity", "inverse"
+)  # fmt: skip
+(AT_H, AT_FX, AT_FW, AT_G, AT_TX, AT_TW, AT_VX, AT_VU, AT_VW, AT_K, AT_SCALE, AT_COLUMNS, AT_VELOCITY,
+ AT_INVERSE) = range(25, 25 + len(MATRICES))  # fmt: skip
 HEADER = 25 + len(MATRICES)
 #: state: the plan's phase (steps since it was made), the held forces (N), the integrators (m·s), the steps each
 #: integrator held (anti-windup), the road's mean climb (m/s), the plans made, those that fell back, the QPs' worst
-#: residual, their iterations and their solve times (DAQP's own clock: sum and largest, s); then the buffers
-#: (``_buffers``)
+#: residual, their iterations and their solve times (DAQP's own clock: sum and largest, s), the plans DAQP solved
+#: (the others' unconstrained optimum broke no constraint); then the buffers (``_buffers``)
 (PHASE, HELD_F, HELD_R, XI_F, XI_R, HELD_STEPS_F, HELD_STEPS_R, CLIMB, PLANS, FALLBACKS, WORST, ITERATIONS, TIME_SUM,
- TIME_MAX) = range(14)  # fmt: skip
-SCALARS = 14
+ TIME_MAX, SOLVED) = range(15)  # fmt: skip
+SCALARS = 15
 NO_BOUND = 1e30  # DAQP's infinity
 #: the half-car state's vertical velocities (ż_uf, ż_cg, ż_ur), which a levelled law takes about the road's climb
 VERTICAL_VELOCITIES = (3, 5, 7)
@@ -178,6 +181,7 @@ def arrays(law: FeedbackLaw, truck_model: TruckModel, dt: float) -> LawArrays:
     velocity = np.array([1.0 if "vel" in name else 0.0 for name, _ in STATE_SENSORS])
     blocks = {name: np.ascontiguousarray(getattr(plan, name), dtype=float).ravel() for name in MATRICES[:11]}
     blocks["columns"], blocks["velocity"] = columns, velocity
+    blocks["inverse"] = np.ascontiguousarray(np.linalg.inv(plan.H)).ravel()
     parts, at = [header], HEADER
     for index, name in enumerate(MATRICES):
         header[AT_H + index] = at
@@ -302,7 +306,21 @@ def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz,
     for side in range(2):
         bupper[2 * horizon + side], blower[2 * horizon + side] = NO_BOUND, 0.0
     H, G = _block(params, AT_H, nz, nz), _block(params, AT_G, rows, nz)
-    flag, iterations = solve(params[ADDRESS], H, f, G, bupper, blower, nz, sense, z, lam, work)
+    inverse = _block(params, AT_INVERSE, nz, nz)
+    for i in range(nz):  # the unconstrained optimum −H⁻¹f: where it breaks no constraint, it is the QP's
+        total = 0.0
+        for j in range(nz):
+            total -= inverse[i, j] * f[j]
+        z[i] = total
+    if residual(H, f, G, bupper, blower, nz, z) <= 0.0:
+        flag, iterations = 1, 0
+        work[WORK_TIME] = 0.0
+        for j in range(sense.size):
+            sense[j] = 0.0
+            lam[j] = 0.0
+    else:
+        flag, iterations = solve(params[ADDRESS], H, f, G, bupper, blower, nz, sense, z, lam, work)
+        state[SOLVED] += 1.0
     state[PLANS] += 1.0
     state[ITERATIONS] += iterations
     seconds = work[WORK_TIME]
@@ -376,7 +394,8 @@ def entry(step_, dt, sensors, before, road, sizes, params, state, out):
 
 
 def end_summary(law_arrays: LawArrays, state: np.ndarray, dt: float) -> dict[str, Any]:
-    """The plans at the run's end (the summary's ``law.mpc``): how many, how many fell back to the clipped LQR (their
+    """The plans at the run's end (the summary's ``law.mpc``): how many, how many DAQP solved (the others' unconstrained
+    optimum was feasible), how many fell back to the clipped LQR (their
     QP not solved to optimality), the QPs' worst constraint residual (in the plan's units: 10 kN, cm and m), their
     mean DAQP iterations and their solve times (s, DAQP's own clock: mean and largest); a levelled law's
     integrators too."""
@@ -384,6 +403,7 @@ def end_summary(law_arrays: LawArrays, state: np.ndarray, dt: float) -> dict[str
     record: dict[str, Any] = {
         "mpc": {
             "plans": plans,
+            "qp_solved": int(state[SOLVED]),
             "qp_failures": int(state[FALLBACKS]),
             "qp_worst_residual": float(state[WORST]),
             "qp_iterations_mean": float(state[ITERATIONS] / plans) if plans else 0.0,
