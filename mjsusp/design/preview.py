@@ -235,8 +235,8 @@ def augmented_feedforward(discrete: dict[str, np.ndarray], delays: tuple[int, ..
 
 
 def height_feedforward(gains: np.ndarray, Ts: float) -> np.ndarray:
-    """F (controls × points j = first … last + 1) of u_ff = F·h from K_i on w_i = (h_{i+1} − h_i)/Ts, i = first …
-    last: F_j = (K_j − K_{j−1}) / Ts with K zero outside."""
+    """F (controls × points j = first … last + 1) of u_ff = −Σ_i K_i·w_i = F·h, from K_i on w_i = (h_{i+1} − h_i)/Ts,
+    i = first … last: F_j = (K_j − K_{j−1}) / Ts with K zero outside."""
     padded = np.pad(gains, ((0, 0), (1, 1)))
     return (padded[:, 1:] - padded[:, :-1]) / Ts
 
