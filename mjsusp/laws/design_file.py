@@ -227,8 +227,24 @@ def _cached_register(
     integral: tuple[float, float] | None,
     preview: PreviewSettings,
 ) -> PreviewRegister:
-    gains = design_gains(approach, weights, cargo, variant, vehicle, plant=plant, integral=integral)
-    return preview_register(gains.designs, approach, preview, vehicle.wheelbase)
+    designs = solved_designs(approach, weights, cargo, variant, vehicle, plant, integral)
+    return preview_register(designs, approach, preview, vehicle.wheelbase)
+
+
+@lru_cache(maxsize=64)
+def solved_designs(
+    approach: str,
+    weights: WeightSet,
+    cargo: float,
+    variant: str,
+    vehicle: Vehicle | None,
+    plant: str,
+    integral: tuple[float, float] | None,
+) -> tuple:
+    """The LQR solutions (:class:`mjsusp.design.lqr.LqrDesign`: P, Q, N, R, the model) that a design's gains come
+    from, designed by python-control: what a preview register and an MPC plan are made from (the disk cache keeps
+    the gains alone), kept in memory so that a design with both designs them once."""
+    return design_gains(approach, weights, cargo, variant, vehicle, plant=plant, integral=integral).designs
 
 
 @lru_cache(maxsize=64)

@@ -37,10 +37,9 @@ import numpy as np
 from numba import cfunc, njit
 
 from mjsusp.core.errors import InputError
-from mjsusp.design.lqr import design_gains
 from mjsusp.design.mpc import FORCE_UNIT, MpcSettings, Plan, condensed_plan, suspension_velocity_rows
 from mjsusp.laws.controller import CLIMB_TIME_CONSTANT, STATE_SENSORS, FeedbackLaw
-from mjsusp.laws.design_file import FEEDBACK_FILE_KEYS, ControllerDesign, feedback_design
+from mjsusp.laws.design_file import FEEDBACK_FILE_KEYS, ControllerDesign, feedback_design, solved_designs
 from mjsusp.laws.family import (
     LAW_ENTRY,
     LAW_STEP,
@@ -122,8 +121,7 @@ def parse(data: dict[str, Any], name: str, source: str) -> ControllerDesign:
 
 @lru_cache(maxsize=64)
 def _plan(lqr: ControllerDesign, settings: MpcSettings, cargo: float, vehicle) -> Plan:
-    gains = design_gains("half", lqr.weights, cargo, lqr.variant, vehicle, plant=lqr.plant, integral=lqr.integral)
-    (solved,) = gains.designs
+    (solved,) = solved_designs("half", lqr.weights, cargo, lqr.variant, vehicle, lqr.plant, lqr.integral)
     return condensed_plan(solved, settings, suspension_velocity_rows(solved))
 
 
@@ -254,9 +252,9 @@ def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz,
         x0[8], x0[9] = state[XI_F], state[XI_R]
     for k in range(2 * horizon):  # without preview: the road under the wheels held (its velocity 0)
         W[k] = 0.0
-    speed = max(0.5 * (sensors[int(params[HUB_VX_F])] + sensors[int(params[HUB_VX_R])]), 0.0)
     points = int(params[POINTS])
     if points > 0:
+        speed = max(0.5 * (sensors[int(params[HUB_VX_F])] + sensors[int(params[HUB_VX_R])]), 0.0)
         Ts, first, spacing = params[SAMPLE_TIME], params[POINT_FIRST], params[POINT_SPACING]
         ahead, wheelbase = speed * Ts, params[WHEELBASE]
         for k in range(horizon):

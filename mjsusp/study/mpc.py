@@ -24,7 +24,6 @@ from typing import Any
 
 from mjsusp.laws.designs import ControllerDesign, load_design
 from mjsusp.sim.spec import RunSpec
-from mjsusp.study.preview import write_rows
 
 HORIZONS = (1, 5, 10, 20, 50)
 RATES = (100.0, 200.0, 500.0, 1000.0)
@@ -115,13 +114,13 @@ def mpc_study(
 ) -> list[dict[str, Any]]:
     """Run the study into ``out`` (``mpc.csv``, ``mpc.png``, the runs in ``mpc_runs/``); its rows."""
     from mjsusp.study.mpc_report import mpc_figure
-    from mjsusp.study.sweep import Store, run_key, run_sweep
+    from mjsusp.study.sweep import Store, run_key, run_sweep, write_results
 
     out = Path(out)
     planned = grid(cases, duration, families, horizons, rates)
     run_sweep([row["spec"] for row in planned], out / FOLDER, scheduler=scheduler, progress=progress)
     store = Store(out / FOLDER)
     rows = [_row(p, store.get(run_key(p["spec"]))["summary"]) for p in planned]
-    write_rows(rows, out / "mpc.csv", COLUMNS)
+    write_results(rows, out / "mpc.csv")  # each row's keys are COLUMNS, in order
     mpc_figure(rows, out / "mpc.png")
     return rows

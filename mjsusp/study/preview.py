@@ -26,7 +26,6 @@ from typing import Any
 
 import numpy as np
 
-from mjsusp.core.files import write_atomically
 from mjsusp.laws.designs import ControllerDesign, load_design
 from mjsusp.sim.spec import RunSpec
 
@@ -152,27 +151,13 @@ def preview_study(
 ) -> list[dict[str, Any]]:
     """Run the study into ``out`` (``preview.csv``, ``preview.png``, the runs in ``preview_runs/``); its rows."""
     from mjsusp.study.preview_report import preview_figure
-    from mjsusp.study.sweep import Store, run_key, run_sweep
+    from mjsusp.study.sweep import Store, run_key, run_sweep, write_results
 
     out = Path(out)
     planned = grid(cargos, roads, duration, families)
     run_sweep([row["spec"] for row in planned], out / FOLDER, scheduler=scheduler, progress=progress)
     store = Store(out / FOLDER)
     rows = [_row(p, store.get(run_key(p["spec"]))) for p in planned]
-    write_rows(rows, out / "preview.csv")
+    write_results(rows, out / "preview.csv")  # each row's keys are COLUMNS, in order
     preview_figure(rows, out / "preview.png")
     return rows
-
-
-def write_rows(rows: Sequence[dict[str, Any]], path: Path, columns: Sequence[str] = COLUMNS) -> Path:
-    """``rows`` as CSV with ``columns`` (empty cells for None), written atomically."""
-    import csv
-    import io
-
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
-    writer.writeheader()
-    for row in rows:
-        writer.writerow({k: "" if row[k] is None else row[k] for k in columns})
-    write_atomically(path, buffer.getvalue())
-    return path
