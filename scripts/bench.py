@@ -162,18 +162,24 @@ def preview_speed(base: RunSpec, raws: dict[str, float], repeat: int) -> None:
 def _at_200_hz(name: str):
     """A shipped MPC design with its plan at horizon 20 and 200 Hz (the goal's plan)."""
     shipped = load_design(name)
-    settings = dataclasses.replace(shipped.parameters.settings, horizon=20, rate=200.0)
+    settings = dataclasses.replace(shipped.parameters.settings, horizon=20, rate=200.0, blocks=None)
     return dataclasses.replace(shipped, parameters=dataclasses.replace(shipped.parameters, settings=settings))
 
 
 def mpc_speed(base: RunSpec, raws: dict[str, float], repeat: int) -> None:
-    """An MPC run (horizon 20 at 200 Hz: a QP of 42 variables and 80 travel rows every 5 steps) per physics step
-    against raw mj_step (goal >= 0.2), and a batch of 32 on both cores (goal >= 0.5): the levelled MPC in the complex
-    model, whose batches share the cores, and the constant-speed one, whose batches' recorders bound them (an LQR
-    batch of 32 there runs at about 0.6)."""
-    print("\nMPC (horizon 20 at 200 Hz), per physics step, against raw mj_step:")
+    """An MPC run (horizon 20 at 200 Hz: a QP of 42 variables and 120 rows every 5 steps; and the shipped plan, 18
+    moves 0.25 s ahead every step: 38 variables and 108 rows) per physics step against raw mj_step (goal >= 0.2),
+    and a batch of 32 on both cores (goal >= 0.5): the levelled MPC in the complex model, whose batches share the
+    cores, and the constant-speed one, whose batches' recorders bound them (an LQR batch of 32 there runs at about
+    0.6)."""
+    for label, design in (("horizon 20 at 200 Hz", _at_200_hz), ("the shipped plan, 18 moves at 1 kHz", load_design)):
+        _mpc_speed(base, raws, repeat, label, design)
+
+
+def _mpc_speed(base: RunSpec, raws: dict[str, float], repeat: int, label: str, design) -> None:
+    print(f"\nMPC ({label}), per physics step, against raw mj_step:")
     for mode, name in (("limited", "ride_quality_half_mpc"), ("nonlinear", "ride_quality_half_levelled_mpc")):
-        spec = dataclasses.replace(base, mode=mode, controller=_at_200_hz(name))
+        spec = dataclasses.replace(base, mode=mode, controller=design(name))
         simulate(dataclasses.replace(spec, duration=0.1), progress=False)  # its plan and the law loaded once
         one = best(lambda spec=spec: simulate(spec, progress=False), repeat) / spec.nstep
         specs = [dataclasses.replace(spec, seed=i, cargo=CARGOS[i % len(CARGOS)]) for i in range(32)]

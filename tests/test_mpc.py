@@ -24,7 +24,9 @@ from mjsusp.sim.prepare import prepare
 
 def _at(name: str, **settings) -> object:
     design = load_design(name)
-    label = name + "".join(f"_{k}{v:g}" for k, v in settings.items() if v is not None)
+    label = name + "".join(f"_{k}{v}" for k, v in settings.items() if v is not None)
+    if "horizon" in settings:  # a move a step
+        settings.setdefault("blocks", None)
     settings = replace(design.parameters.settings, **settings)
     return replace(design, name=label, parameters=replace(design.parameters, settings=settings))
 
@@ -32,13 +34,27 @@ def _at(name: str, **settings) -> object:
 def test_an_mpc_file_is_read_and_checked(tmp_path):
     design = load_design("ride_quality_half_mpc")
     assert (design.approach, design.gain_approach, design.weights.name) == ("mpc", "half", "ride_quality")
-    assert design.parameters.settings == plan_module.MpcSettings(horizon=20, rate=1000.0, travel=0.1, penalty=1e4)
+    blocks = (1, 1, 1, 1, 2, 2, 2, 4, 4, 8, 8, 16, 16, 32, 32, 40, 40, 40)
+    assert design.parameters.settings == plan_module.MpcSettings(
+        horizon=250, rate=1000.0, travel=0.095, penalty=1e4, blocks=blocks
+    )
     assert load_design("ride_quality_half_preview_mpc").parameters.settings.horizon == 50
     path = tmp_path / "m.toml"
     for body, message in (
         ('approach = "mpc"\nweights = "ride_quality"\n[mpc]\nhorizon = 0\n', r"mpc.horizon = 0 is outside 1..100"),
         ('approach = "mpc"\nweights = "ride_quality"\n[mpc]\nhorizon = 2.5\n', "mpc.horizon must be a whole number"),
         ('approach = "mpc"\nweights = "ride_quality"\n[mpc]\nreach = 1\n', "unknown key mpc.reach"),
+        ('approach = "mpc"\nweights = "ride_quality"\n[mpc]\nhorizon = 250\n', "is more than 100 moves: give mpc.b"),
+        (
+            'approach = "mpc"\nweights = "ride_quality"\n[mpc]\nhorizon = 5\nblocks = [2, 2]\n',
+            r"mpc.blocks sum to 4 steps, not the horizon's 5",
+        ),
+        (
+            'approach = "mpc"\nweights = "ride_quality"\n[mpc]\nhorizon = 2\nblocks = [2, 0]\n',
+            "mpc.blocks must be whole numbers of steps ≥ 1, got 0",
+        ),
+        ('approach = "mpc"\nweights = "ride_quality"\n[mpc]\nblocks = "20"\n', "mpc.blocks must be a list"),
+        ('approach = "mpc"\nweights = "ride_quality"\n[mpc]\nclimb = 1\n', "mpc.climb must be true or false"),
         ('approach = "mpc"\nweights = "ride_quality"\n[mpc]\nterminal = "none"\n', "mpc.terminal must be one of"),
         ('approach = "mpc"\nweights = "ride_quality"\n[mpc]\nrate = 5.0\n', r"mpc.rate = 5 is outside 10..2000"),
         ('approach = "mpc"\nweights = "ride_quality"\nvariant = "thesis"\n', "plans on the physical half car"),
@@ -53,13 +69,14 @@ def test_an_mpc_file_is_read_and_checked(tmp_path):
         simulate(RunSpec(controller=str(path), road="flat", duration=0.1, mode="linear"))
 
 
-@pytest.mark.parametrize("horizon", [1, 5, 20, 50])
-def test_with_no_constraint_active_the_first_move_is_the_sampled_lqr(horizon):
+@pytest.mark.parametrize("horizon, blocks", [(1, None), (5, None), (20, None), (50, None), (50, (1, 2, 7, 40))])
+def test_with_no_constraint_active_the_first_move_is_the_sampled_lqr(horizon, blocks):
     """The condensed plan's unconstrained first move is −K·x₀, K the sampled cost's discrete LQR (python-control's
-    dlqr), at every horizon: the terminal cost is the infinite horizon's cost-to-go."""
+    dlqr), at every horizon and with its moves blocked: the terminal cost is the infinite horizon's cost-to-go and
+    the moves are the LQR's corrections."""
     lqr = design_gains("half", "ride_quality", 18000.0).designs[0]
     plan = plan_module.condensed_plan(
-        lqr, plan_module.MpcSettings(horizon=horizon), plan_module.suspension_velocity_rows(lqr)
+        lqr, plan_module.MpcSettings(horizon=horizon, blocks=blocks), plan_module.suspension_velocity_rows(lqr)
     )
     np.testing.assert_allclose(plan.unconstrained_gain(), -plan.K, rtol=1e-8, atol=1e-9 * np.abs(plan.K).max())
     assert np.linalg.cond(plan.H) < 1e5  # the decision's units keep DAQP's factorisation well conditioned
@@ -67,12 +84,14 @@ def test_with_no_constraint_active_the_first_move_is_the_sampled_lqr(horizon):
 
 @pytest.mark.slow
 def test_every_horizon_gives_horizon_ones_trace_when_no_limit_binds():
-    """linear mode (no force or power limit) on ISO C at 9 t: horizons 5, 20 and 50 give horizon 1's trace to 1e-6
-    of each column's range (DAQP's tolerance; measured 1e-11); at 1 kHz horizon 1 lies within the step's O(dt) of
+    """linear mode (no force or power limit) on ISO C at 9 t, the road taken as level (``climb = false``): horizons
+    5, 20 and 50, and 50 in 4 blocked moves, give horizon 1's trace to 1e-6 of each column's range (DAQP's
+    tolerance; measured 1e-11); at 1 kHz horizon 1 lies within the step's O(dt) of
     the continuous-time LQR of the same weights (their gains differ by 4.4 %; measured: the states and
     accelerations within 5.2 % of their range, zddot_cg the largest; the powers, products of two of them, within
     10.7 %, damper_power_r), its cost 2.3 % below (the LQR of the cost as the loop samples it)."""
-    designs = [_at("ride_quality_half_mpc", horizon=h, rate=200.0) for h in (1, 5, 20, 50)]
+    designs = [_at("ride_quality_half_mpc", horizon=h, rate=200.0, climb=False) for h in (1, 5, 20, 50)]
+    designs.append(_at("ride_quality_half_mpc", horizon=50, rate=200.0, climb=False, blocks=(1, 2, 7, 40)))
     runs = simulate_many([RunSpec(controller=d, cargo=9000.0, road="iso-C", mode="linear", duration=5.0)
                           for d in designs], progress=False)  # fmt: skip
     reference = runs[0].trace
@@ -80,7 +99,7 @@ def test_every_horizon_gives_horizon_ones_trace_when_no_limit_binds():
     for run in runs[1:]:
         assert (np.abs(run.trace - reference).max(axis=0) / span).max() < 1e-6
         assert run.summary["law"]["mpc"]["qp_failures"] == 0
-    fast = _at("ride_quality_half_mpc", horizon=1, rate=1000.0)
+    fast = _at("ride_quality_half_mpc", horizon=1, rate=1000.0, climb=False)
     one, lqr = simulate_many([RunSpec(controller=d, cargo=9000.0, road="iso-C", mode="linear", duration=5.0)
                               for d in (fast, load_design("ride_quality_half"))], progress=False)  # fmt: skip
     difference = dict(
@@ -129,29 +148,37 @@ def _snapshot_plan(name, push: float):
 
 @pytest.mark.parametrize("push", [-0.2, -1.5])
 def test_a_recorded_plans_qp_is_the_one_an_independent_solver_finds(push):
-    """The plan's QP (its H and travel rows from the params, f and the bounds the law built) solved again by scipy's
-    SLSQP, a solver of another kind: the same minimiser to 1e-5 of the bounds' scale and the same objective to 1e-6;
-    with the suspension compressing at 1.5 m/s the first move's power bound P/|v| is active, and DAQP's solution
-    has no residual."""
-    params, state = _snapshot_plan(_at("ride_quality_half_mpc", rate=200.0), push)
-    nz, horizon = int(params[mpc.NZ]), int(params[mpc.HORIZON])
-    rows = 4 * horizon
+    """The shipped plan's QP (its H and its travel and force rows from the params, f and the bounds the law built)
+    solved again by scipy's SLSQP, a solver of another kind: the same minimiser to 1e-5 of the bounds' scale and the
+    same objective to 1e-6; with the suspension compressing at 1.5 m/s the first move's power bound P/|v| is
+    active, and DAQP's solution has no residual."""
+    params, state = _snapshot_plan("ride_quality_half_mpc", push)
+    nz, moves = int(params[mpc.NZ]), int(params[mpc.MOVES])
+    rows = 6 * moves
     H = mpc._block(params, mpc.AT_H, nz, nz)
     G = mpc._block(params, mpc.AT_G, rows, nz)
-    x0, W, f, bupper, blower, sense, z, lam, moves, predicted, work = mpc._buffers(params, state)
+    x0, W, f, bupper, blower, sense, z, lam, _, predicted, work = mpc._buffers(params, state)
+    lower = blower[nz:] > -1e29  # the force rows; the travel rows are one-sided
     objective = lambda v: 0.5 * v @ H @ v + f @ v  # noqa: E731
     result = scipy.optimize.minimize(
         objective, np.zeros(nz), jac=lambda v: H @ v + f, method="SLSQP",
-        bounds=list(zip(blower[:nz], np.minimum(bupper[:nz], 1e6))),
-        constraints=[{"type": "ineq", "fun": lambda v: bupper[nz:] - G @ v, "jac": lambda v: -G}],
+        bounds=list(zip(np.maximum(blower[:nz], -1e6), np.minimum(bupper[:nz], 1e6))),
+        constraints=[{"type": "ineq", "fun": lambda v: bupper[nz:] - G @ v, "jac": lambda v: -G},
+                     {"type": "ineq", "fun": lambda v: (G @ v - blower[nz:])[lower], "jac": lambda v: G[lower]}],
         options={"ftol": 1e-14, "maxiter": 1000},
     )  # fmt: skip
     assert result.success
-    np.testing.assert_allclose(z, result.x, atol=1e-5 * max(1.0, np.abs(bupper[:2]).max()))
+    first = slice(nz + 4 * moves, nz + 4 * moves + 2)  # the first move's force rows
+    np.testing.assert_allclose(z, result.x, atol=1e-5 * max(1.0, np.abs(bupper[first]).max()))
     assert objective(z) == pytest.approx(objective(result.x), rel=1e-6, abs=1e-9)
     assert mpc.residual(H, f, G, bupper, blower, nz, z) < 1e-9
+    held = state[mpc.HELD_F : mpc.HELD_R + 1]
+    # the force held is the first move's row: its bounds are ±b − the offset, so the offset is −their mean
+    offset = -(bupper[first] + blower[first]) / 2
+    np.testing.assert_allclose(held / mpc.FORCE_UNIT, G[4 * moves : 4 * moves + 2] @ z + offset, rtol=1e-9)
     if push == -1.5:
-        assert np.any(np.isclose(np.abs(z[:2]), bupper[:2], rtol=1e-9))
+        power = params[mpc.POWER_F : mpc.POWER_R + 1] / np.abs(predicted[:2])
+        assert np.any(np.isclose(np.abs(held), power, rtol=1e-9))
 
 
 @pytest.mark.slow

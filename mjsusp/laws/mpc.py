@@ -5,20 +5,24 @@ The design
 ----------
 An MPC design file has the keys of a half-car LQR design (its weights, design cargo or schedule, plant, integral
 action, the actuators' limits, ``[preview]``) and an ``[mpc]`` table (:class:`mjsusp.design.mpc.MpcSettings`:
-``horizon``, ``rate``, ``terminal``, ``travel``, ``penalty``). Its plan is :func:`mjsusp.design.mpc.condensed_plan` on
-the LQR problem of those weights (the half car; a levelled design's with its integrators), designed at the cargo
-the gains are taken at (a scheduled design's: the cargo the truck sensed at rest).
+``horizon``, ``rate``, ``terminal``, ``travel``, ``penalty``, ``iterations``, ``blocks``, ``climb``). Its plan is
+:func:`mjsusp.design.mpc.condensed_plan` on the LQR problem of those weights (the half car; a levelled design's with
+its integrators), designed at the cargo the gains are taken at (a scheduled design's: the cargo the truck sensed at
+rest).
 
 The law
 -------
 Every ``hold`` = 1/(rate·dt) physics steps the law plans: it reads the half-car state x₀ from the sensors as the LQR
 laws do (velocities centred, the tire deflections against the road under the wheels; a levelled design's vertical
 velocities about the road's mean climb and its integrators ξ), the road's velocities over the horizon W (from the
-previewed points where the design has ``[preview]``, at the truck's own speed; else 0: the road under the wheels
-held), and the bounds: each actuator's force limit and its power limit's P/|v̂_k| (v̂_0 measured, v̂_k the last
-plan's prediction). Where the QP's unconstrained optimum −H⁻¹f breaks no constraint it is the QP's solution (a
-convex QP: most plans on a random road, where the limits hardly bind); else DAQP solves it (:mod:`mjsusp.laws.qp`),
-warm-started from the last plan's active set. The law holds u₀ until the next plan; every step the exact power limit
+previewed points where the design has ``[preview]``, at the truck's own speed, each move's over its block; else
+the road's mean climb, held: the slope under the wheels times the hubs' speed, low-passed with the levelled laws'
+time constant, so that a ramp's climb is predicted and a bump's slope is not carried on; a levelled design's,
+about that climb, 0), and the bounds: each move's force within its limit and its power limit's P/|v̂_k| (v̂_0
+measured, v̂_k the last plan's prediction). Where the QP's unconstrained optimum −H⁻¹f breaks no constraint it is
+the QP's solution (a convex QP: most plans on a random road, where the limits hardly bind); else DAQP solves it
+(:mod:`mjsusp.laws.qp`), warm-started from the last plan's active set. The law holds u₀ = −K·x₀ + c₀ until the next
+plan; every step the exact power limit
 |F·v| ≤ P clips the held force on the velocity of that step (:func:`mjsusp.laws.family.power_limited_force`), as
 every law's command is clipped. A plan whose QP is not solved to optimality (DAQP's exit flag below 1) takes the
 clipped sampled LQR, u₀ = −K·x₀ within the bounds, and is counted: the summary's ``law.mpc`` says how many plans
@@ -61,17 +65,19 @@ from mjsusp.model.mjcf import TruckModel, hub_rest_height
 #: (W, inf: none) and the force limit (N, inf: none), the suspension velocities' and the hubs' horizontal
 #: velocities' and the deflections' sensor columns, the passive dampers' coefficients (N·s/m), integral action
 #: (1/0) and the climb filter's dt/τ, the previewed points (M; 0: none), their first offset and spacing (m), the
-#: solver's address, then where each matrix starts
-(NZ, NX, HORIZON, HOLD, REST, POWER_F, POWER_R, FORCE_LIMIT, VELOCITY_F, VELOCITY_R, HUB_VX_F, HUB_VX_R,
+#: solver's address, Ts (s), the wheelbase (m), the travel limit (m), whether the climb is held (1/0), then where each
+#: matrix starts
+(NZ, NX, MOVES, HOLD, REST, POWER_F, POWER_R, FORCE_LIMIT, VELOCITY_F, VELOCITY_R, HUB_VX_F, HUB_VX_R,
  DEFLECTION_F, DEFLECTION_R, DAMPING_F, DAMPING_R, INTEGRAL, CLIMB_FILTER, POINTS, POINT_FIRST, POINT_SPACING,
- ADDRESS, SAMPLE_TIME, WHEELBASE, TRAVEL) = range(25)  # fmt: skip
+ ADDRESS, SAMPLE_TIME, WHEELBASE, TRAVEL, CLIMB_HELD) = range(26)  # fmt: skip
 #: the blocks after the header, each one's start in the header's entry AT_<block>
 MATRICES = (
-    "H", "F_x", "F_w", "G", "T_x", "T_w", "V_x", "V_u", "V_w", "K", "scale", "columns", "velocity", "inverse"
+    "H", "F_x", "F_w", "G", "T_x", "T_w", "U_x", "U_w", "V_x", "V_u", "V_w", "K", "scale", "columns", "velocity",
+    "inverse", "blocks",
 )  # fmt: skip
-(AT_H, AT_FX, AT_FW, AT_G, AT_TX, AT_TW, AT_VX, AT_VU, AT_VW, AT_K, AT_SCALE, AT_COLUMNS, AT_VELOCITY,
- AT_INVERSE) = range(25, 25 + len(MATRICES))  # fmt: skip
-HEADER = 25 + len(MATRICES)
+(AT_H, AT_FX, AT_FW, AT_G, AT_TX, AT_TW, AT_UX, AT_UW, AT_VX, AT_VU, AT_VW, AT_K, AT_SCALE, AT_COLUMNS, AT_VELOCITY,
+ AT_INVERSE, AT_BLOCKS) = range(26, 26 + len(MATRICES))  # fmt: skip
+HEADER = 26 + len(MATRICES)
 #: state: the plan's phase (steps since it was made), the held forces (N), the integrators (m·s), the steps each
 #: integrator held (anti-windup), the road's mean climb (m/s), the plans made, those that fell back, the QPs' worst
 #: residual, their iterations and their solve times (DAQP's own clock: sum and largest, s), the plans DAQP solved
@@ -100,7 +106,9 @@ def parse(data: dict[str, Any], name: str, source: str) -> ControllerDesign:
     table = data.get("mpc", {})
     if not isinstance(table, dict):
         raise InputError(f"{source}: mpc must be a table [mpc]")
-    extra = sorted(set(table) - {"horizon", "rate", "terminal", "travel", "penalty", "iterations", "weights"})
+    extra = sorted(
+        set(table) - {"horizon", "rate", "terminal", "travel", "penalty", "iterations", "weights", "blocks", "climb"}
+    )
     if extra:
         raise InputError(f"{source}: unknown key mpc.{extra[0]}")
     rest = {k: v for k, v in data.items() if k != "mpc"} | {"approach": "half"}
@@ -152,7 +160,7 @@ def arrays(law: FeedbackLaw, truck_model: TruckModel, dt: float) -> LawArrays:
     sensors, model = truck_model.sensors, truck_model.model
     header = np.zeros(HEADER)
     n, nz = plan.F_x.shape[1], plan.size
-    header[NZ], header[NX], header[HORIZON] = nz, n, plan.horizon
+    header[NZ], header[NX], header[MOVES] = nz, n, plan.moves
     header[HOLD] = _hold(settings.rate, dt)
     header[REST] = hub_rest_height(truck_model.truck)
     header[POWER_F : POWER_R + 1] = (math.inf, math.inf) if law.power_limits is None else law.power_limits
@@ -170,6 +178,7 @@ def arrays(law: FeedbackLaw, truck_model: TruckModel, dt: float) -> LawArrays:
     header[SAMPLE_TIME] = plan.sample_time
     header[WHEELBASE] = truck_model.truck.wheelbase
     header[TRAVEL] = plan.travel
+    header[CLIMB_HELD] = 1.0 if settings.climb else 0.0
     if law.preview is not None:
         offsets = law.preview.offsets
         header[POINTS], header[POINT_FIRST] = offsets.size, offsets[0]
@@ -177,37 +186,39 @@ def arrays(law: FeedbackLaw, truck_model: TruckModel, dt: float) -> LawArrays:
     header[ADDRESS] = float(solver_address())
     columns = np.array([sensors[name].start + component for name, component in STATE_SENSORS], dtype=float)
     velocity = np.array([1.0 if "vel" in name else 0.0 for name, _ in STATE_SENSORS])
-    blocks = {name: np.ascontiguousarray(getattr(plan, name), dtype=float).ravel() for name in MATRICES[:11]}
+    blocks = {name: np.ascontiguousarray(getattr(plan, name), dtype=float).ravel() for name in MATRICES[:13]}
     blocks["columns"], blocks["velocity"] = columns, velocity
     blocks["inverse"] = np.ascontiguousarray(np.linalg.inv(plan.H)).ravel()
+    lengths = np.asarray(plan.blocks or (1,) * plan.horizon, dtype=float)
+    blocks["blocks"] = np.concatenate([np.cumsum(lengths) - lengths, lengths])  # each move's first step, its steps
     parts, at = [header], HEADER
     for index, name in enumerate(MATRICES):
         header[AT_H + index] = at
         parts.append(blocks[name])
         at += blocks[name].size
-    state = np.zeros(_state_size(plan.horizon, nz, n))
-    limit_iterations(state[-work_size(nz + 4 * plan.horizon) :], settings.iterations)
+    state = np.zeros(_state_size(plan.moves, nz, n))
+    limit_iterations(state[-work_size(nz + 6 * plan.moves) :], settings.iterations)
     return LawArrays(np.concatenate(parts), state)
 
 
 def _work_start(params: np.ndarray) -> int:
     """Where the solver's work begins in the state (:func:`_buffers`' last)."""
-    nz, n, horizon = int(params[NZ]), int(params[NX]), int(params[HORIZON])
-    return _state_size(horizon, nz, n) - work_size(nz + 4 * horizon)
+    nz, n, nmoves = int(params[NZ]), int(params[NX]), int(params[MOVES])
+    return _state_size(nmoves, nz, n) - work_size(nz + 6 * nmoves)
 
 
-def _state_size(horizon: int, nz: int, n: int) -> int:
-    m = nz + 4 * horizon
-    return SCALARS + n + 2 * horizon + nz + 3 * m + nz + m + 2 * horizon + 2 * horizon + work_size(m)
+def _state_size(nmoves: int, nz: int, n: int) -> int:
+    m = nz + 6 * nmoves
+    return SCALARS + n + 2 * nmoves + nz + 3 * m + nz + m + 2 * nmoves + 2 * nmoves + work_size(m)
 
 
 @njit(cache=True, nogil=True)
 def _buffers(params, state):
     """The state's buffers: x₀, W, f, bupper, blower, sense, z, λ, the last plan's moves U, the predicted
     velocities, the solver's work."""
-    nz, n, horizon = int(params[NZ]), int(params[NX]), int(params[HORIZON])
-    m = nz + 4 * horizon
-    sizes = (n, 2 * horizon, nz, m, m, m, nz, m, 2 * horizon, 2 * horizon)
+    nz, n, nmoves = int(params[NZ]), int(params[NX]), int(params[MOVES])
+    m = nz + 6 * nmoves
+    sizes = (n, 2 * nmoves, nz, m, m, m, nz, m, 2 * nmoves, 2 * nmoves)
     out = []
     at = SCALARS
     for size in sizes:
@@ -237,7 +248,7 @@ def _height(road, points: int, first: float, spacing: float, at: float) -> float
 
 
 @njit(cache=True, nogil=True)
-def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz, n, horizon, integral):
+def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz, n, nmoves, integral):
     """One plan: x₀, W, the QP's vectors and bounds, DAQP, the move held (or the clipped LQR's)."""
     x0, W, f, bupper, blower, sense, z, lam, moves, predicted, work = _buffers(params, state)
     columns, velocity = _block(params, AT_COLUMNS, 1, 8)[0], _block(params, AT_VELOCITY, 1, 8)[0]
@@ -250,59 +261,73 @@ def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz,
         for i in VERTICAL_VELOCITIES:
             x0[i] -= state[CLIMB]
         x0[8], x0[9] = state[XI_F], state[XI_R]
-    for k in range(2 * horizon):  # without preview: the road under the wheels held (its velocity 0)
-        W[k] = 0.0
+    held = state[CLIMB] if params[CLIMB_HELD] != 0.0 and not integral else 0.0  # without preview (docstring)
+    for k in range(2 * nmoves):
+        W[k] = held
     points = int(params[POINTS])
     if points > 0:
         speed = max(0.5 * (sensors[int(params[HUB_VX_F])] + sensors[int(params[HUB_VX_R])]), 0.0)
         Ts, first, spacing = params[SAMPLE_TIME], params[POINT_FIRST], params[POINT_SPACING]
         ahead, wheelbase = speed * Ts, params[WHEELBASE]
-        for k in range(horizon):
+        blocks = _block(params, AT_BLOCKS, 2, nmoves)  # each move's first step and its steps
+        for k in range(nmoves):
             for side in range(2):
-                start = k * ahead - side * wheelbase
-                rise = _height(road, points, first, spacing, start + ahead) - _height(
+                start = blocks[0, k] * ahead - side * wheelbase
+                rise = _height(road, points, first, spacing, start + blocks[1, k] * ahead) - _height(
                     road, points, first, spacing, start
                 )
-                W[2 * k + side] = rise / Ts - (state[CLIMB] if integral else 0.0)
-    F_x, F_w = _block(params, AT_FX, nz, n), _block(params, AT_FW, nz, 2 * horizon)
+                W[2 * k + side] = rise / (blocks[1, k] * Ts) - (state[CLIMB] if integral else 0.0)
+    F_x, F_w = _block(params, AT_FX, nz, n), _block(params, AT_FW, nz, 2 * nmoves)
     for i in range(nz):
         total = 0.0
         for j in range(n):
             total += F_x[i, j] * x0[j]
-        for j in range(2 * horizon):
+        for j in range(2 * nmoves):
             total += F_w[i, j] * W[j]
         f[i] = total
-    rows = 4 * horizon
-    T_x, T_w = _block(params, AT_TX, rows, n), _block(params, AT_TW, rows, 2 * horizon)
+    travel_rows = 4 * nmoves
+    rows = 6 * nmoves  # the travel's, then the forces'
+    T_x, T_w = _block(params, AT_TX, travel_rows, n), _block(params, AT_TW, travel_rows, 2 * nmoves)
     travel = params[TRAVEL]
-    for r in range(rows):
+    for r in range(travel_rows):
         total = travel
         for j in range(n):
             total += T_x[r, j] * x0[j]
-        for j in range(2 * horizon):
+        for j in range(2 * nmoves):
             total += T_w[r, j] * W[j]
         bupper[nz + r] = total
         blower[nz + r] = -NO_BOUND
     # the power limit's bounds: v̂_0 measured, v̂_k the last plan's prediction (its moves shifted by a plan)
-    V_x, V_u, V_w = (_block(params, AT_VX, 2 * horizon, n), _block(params, AT_VU, 2 * horizon, 2 * horizon),
-                     _block(params, AT_VW, 2 * horizon, 2 * horizon))  # fmt: skip
-    for r in range(2 * horizon):
+    V_x, V_u, V_w = (_block(params, AT_VX, 2 * nmoves, n), _block(params, AT_VU, 2 * nmoves, 2 * nmoves),
+                     _block(params, AT_VW, 2 * nmoves, 2 * nmoves))  # fmt: skip
+    for r in range(2 * nmoves):
         total = 0.0
         for j in range(n):
             total += V_x[r, j] * x0[j]
-        for j in range(2 * horizon):
+        for j in range(2 * nmoves):
             total += V_u[r, j] * moves[j] + V_w[r, j] * W[j]
         predicted[r] = total
     predicted[0], predicted[1] = velocity_f, velocity_r
+    # each move's force u = U_x·x₀ + U_c·C + U_w·W within ±b: the rows' bounds ±b − U_x·x₀ − U_w·W (in 10 kN)
+    U_x, U_w = _block(params, AT_UX, 2 * nmoves, n), _block(params, AT_UW, 2 * nmoves, 2 * nmoves)
     force = params[FORCE_LIMIT]
-    for k in range(horizon):
-        for side in range(2):
-            speed = abs(predicted[2 * k + side])
-            bound = min(force, params[POWER_F + side] / (VELOCITY_EPSILON if speed < VELOCITY_EPSILON else speed))
-            bound = min(bound / FORCE_UNIT, NO_BOUND)
-            bupper[2 * k + side], blower[2 * k + side] = bound, -bound
+    first = np.empty(2)  # the first move's bounds (N)
+    for r in range(2 * nmoves):
+        speed = abs(predicted[r])
+        bound = min(force, params[POWER_F + r % 2] / (VELOCITY_EPSILON if speed < VELOCITY_EPSILON else speed))
+        if r < 2:
+            first[r] = bound
+        offset = 0.0
+        for j in range(n):
+            offset += U_x[r, j] * x0[j]
+        for j in range(2 * nmoves):
+            offset += U_w[r, j] * W[j]
+        bound, offset = min(bound / FORCE_UNIT, NO_BOUND), offset / FORCE_UNIT
+        bupper[nz + travel_rows + r], blower[nz + travel_rows + r] = bound - offset, -bound - offset
+    for i in range(2 * nmoves):  # the moves themselves are free, the slacks ≥ 0
+        bupper[i], blower[i] = NO_BOUND, -NO_BOUND
     for side in range(2):
-        bupper[2 * horizon + side], blower[2 * horizon + side] = NO_BOUND, 0.0
+        bupper[2 * nmoves + side], blower[2 * nmoves + side] = NO_BOUND, 0.0
     H, G = _block(params, AT_H, nz, nz), _block(params, AT_G, rows, nz)
     inverse = _block(params, AT_INVERSE, nz, nz)
     for i in range(nz):  # the unconstrained optimum −H⁻¹f: where it breaks no constraint, it is the QP's
@@ -327,12 +352,22 @@ def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz,
     scale = _block(params, AT_SCALE, 1, nz)[0]
     if flag >= 1:
         state[WORST] = max(state[WORST], residual(H, f, G, bupper, blower, nz, z))
-        state[HELD_F], state[HELD_R] = z[0] * scale[0], z[1] * scale[1]
-        for k in range(horizon - 1):  # the moves after this plan, for the next plan's predicted velocities
+        for side in range(2):  # u₀ = −K·x₀ + c₀
+            u = z[side] * scale[side]
+            for j in range(n):
+                u += U_x[side, j] * x0[j]
+            state[HELD_F + side] = u
+        # the moves in force at the next plan's moves' starts (a plan later; past the horizon the last move), for
+        # its predicted velocities
+        blocks = _block(params, AT_BLOCKS, 2, nmoves)
+        last = blocks[0, nmoves - 1] + blocks[1, nmoves - 1]
+        i = 0
+        for k in range(nmoves):
+            at = min(blocks[0, k] + 1.0, last - 1.0)
+            while blocks[0, i] + blocks[1, i] <= at:
+                i += 1
             for side in range(2):
-                moves[2 * k + side] = z[2 * (k + 1) + side] * scale[2 * (k + 1) + side]
-        for side in range(2):
-            moves[2 * (horizon - 1) + side] = moves[2 * (horizon - 2) + side] if horizon > 1 else 0.0
+                moves[2 * k + side] = z[2 * i + side] * scale[2 * i + side]
     else:  # the clipped LQR of the sampled cost
         state[FALLBACKS] += 1.0
         K = _block(params, AT_K, 2, n)
@@ -340,9 +375,8 @@ def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz,
             u = 0.0
             for j in range(n):
                 u -= K[side, j] * x0[j]
-            bound = bupper[side] * FORCE_UNIT
-            state[HELD_F + side] = min(max(u, -bound), bound)
-        for j in range(2 * horizon):
+            state[HELD_F + side] = min(max(u, -first[side]), first[side])
+        for j in range(2 * nmoves):
             moves[j] = 0.0
         for j in range(sense.size):
             sense[j] = 0.0  # a cold start next time
@@ -352,16 +386,15 @@ def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz,
 def step(step, dt, sensors, before, road, params, state, out):  # noqa: ARG001 (the seam's signature)
     """The plan (every ``HOLD`` steps), the held force within the power limit, the passive dampers and the
     integrators (the module's docstring)."""
-    nz, n, horizon = int(params[NZ]), int(params[NX]), int(params[HORIZON])
+    nz, n, nmoves = int(params[NZ]), int(params[NX]), int(params[MOVES])
     integral = params[INTEGRAL] != 0.0
     velocity_f = centred(sensors[int(params[VELOCITY_F])], before[int(params[VELOCITY_F])])
     velocity_r = centred(sensors[int(params[VELOCITY_R])], before[int(params[VELOCITY_R])])
-    if integral:
-        climb = 0.5 * (road[0, ROAD_SLOPE_F] * sensors[int(params[HUB_VX_F])]
-                       + road[0, ROAD_SLOPE_R] * sensors[int(params[HUB_VX_R])])  # fmt: skip
-        state[CLIMB] += (climb - state[CLIMB]) * params[CLIMB_FILTER]
+    climb = 0.5 * (road[0, ROAD_SLOPE_F] * sensors[int(params[HUB_VX_F])]
+                   + road[0, ROAD_SLOPE_R] * sensors[int(params[HUB_VX_R])])  # fmt: skip
+    state[CLIMB] += (climb - state[CLIMB]) * params[CLIMB_FILTER]
     if int(state[PHASE]) == 0:
-        _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz, n, horizon, integral)
+        _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz, n, nmoves, integral)
     state[PHASE] = (state[PHASE] + 1.0) % params[HOLD]
     out[0] = power_limited_force(state[HELD_F], sensors[int(params[VELOCITY_F])], params[POWER_F])
     out[1] = power_limited_force(state[HELD_R], sensors[int(params[VELOCITY_R])], params[POWER_R])
@@ -420,8 +453,7 @@ def start(law_arrays: LawArrays, speed: float, road: np.ndarray) -> None:
     settings kept."""
     state = law_arrays.state
     state[: _work_start(law_arrays.params)] = 0.0
-    if law_arrays.params[INTEGRAL] != 0.0:
-        state[CLIMB] = 0.5 * speed * (road[ROAD_SLOPE_F] + road[ROAD_SLOPE_R])
+    state[CLIMB] = 0.5 * speed * (road[ROAD_SLOPE_F] + road[ROAD_SLOPE_R])
 
 
 FAMILY = LawFamily(

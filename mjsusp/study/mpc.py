@@ -3,12 +3,14 @@ within the actuators' limits").
 
 Each shipped MPC family against the clipped LQR of the same weights (``horizon`` 0 in the rows: the LQR the family
 plans on, with the same preview where the family has it): the horizons of ``HORIZONS`` at ``GRID_RATE``, and the
-rates of ``RATES`` at ``GRID_HORIZON``; on the custom road at 0 and 18 000 kg and ISO C and the rough road at
-0, 9 000 and 18 000 kg; the constant-speed families in ``limited`` mode, the levelled ones in the complex model.
-The runs go through the sweep (:func:`mjsusp.study.sweep.run_sweep`: cached, resumable, batched) under
-``DIR/mpc_runs``. The shipped designs' plans are among the rows: horizon 20 at 1 kHz (without preview: at 200 Hz the
-force held 5 ms costs 3–13 % on the random roads, where the limits hardly bind) and, with preview, horizon 50 at 200
-Hz (0.25 s of the road ahead: the longest look the grid has, the best cost in all 8 cases). A row's ``cost`` and
+rates of ``RATES`` at ``GRID_HORIZON`` (a move a step), and the shipped plan where it is not on those lines; on the
+custom road at 0 and 18 000 kg, ISO C and the rough road at 0, 9 000 and 18 000 kg and ISO D at 18 000 kg; the
+constant-speed families in ``limited`` mode, the levelled ones in the complex model. The runs go through the sweep
+(:func:`mjsusp.study.sweep.run_sweep`: cached, resumable, batched) under ``DIR/mpc_runs``. The shipped plans: without
+preview, 0.25 s ahead at 1 kHz in 18 moves (``blocks``; at 200 Hz the force held 5 ms costs 3–13 % on the random
+roads, where the limits hardly bind, and 20 ms ahead is too short to keep the travel within the bushings without
+chattering); with preview, horizon 50 at 200 Hz (0.25 s of the road ahead: the best cost of the grid in every
+case). ``moves`` is the number of moves a plan makes (its horizon, without blocks). A row's ``cost`` and
 ``comfort`` are the summary's, ``energy_drawn`` the supply's net draw (J), ``peak_travel_*`` the largest
 |deflection| from static (m), ``bushing_time`` the time either axle spent beyond its bushings' travel (s),
 ``qp_failures`` the plans that fell back to the clipped LQR, ``solve_time_*`` DAQP's own clock over the plans (s;
@@ -27,7 +29,7 @@ from mjsusp.sim.spec import RunSpec
 
 HORIZONS = (1, 5, 10, 20, 50)
 RATES = (100.0, 200.0, 500.0, 1000.0)
-#: the horizons are swept at this rate, the rates at this horizon (the shipped designs' plans lie on these lines)
+#: the horizons are swept at this rate, the rates at this horizon
 GRID_RATE, GRID_HORIZON = 200.0, 20
 #: (family, its clipped LQR, mode)
 FAMILIES = (
@@ -40,20 +42,20 @@ FAMILIES = (
 #: the roads and cargos: the custom road's events empty and full, the random roads at three cargos
 CASES = (
     ("custom", 0.0), ("custom", 18000.0), ("iso-C", 0.0), ("iso-C", 9000.0), ("iso-C", 18000.0), ("rough", 0.0),
-    ("rough", 9000.0), ("rough", 18000.0),
+    ("rough", 9000.0), ("rough", 18000.0), ("iso-D", 18000.0),
 )  # fmt: skip
 DURATIONS = {"custom": 130.0}  # s: the custom road's every event; the random roads take the study's duration
 COLUMNS = (
     "family", "horizon", "rate", "preview", "cargo", "road", "mode", "cost", "comfort", "energy_drawn",
-    "peak_travel_f", "peak_travel_r", "bushing_time", "qp_failures", "solve_time_mean", "solve_time_max",
+    "peak_travel_f", "peak_travel_r", "bushing_time", "qp_failures", "solve_time_mean", "solve_time_max", "moves",
 )  # fmt: skip
 FOLDER = "mpc_runs"
 
 
 def design_at(family: str, horizon: int, rate: float) -> ControllerDesign:
-    """``family``'s design at ``horizon`` steps and ``rate`` Hz."""
+    """``family``'s design at ``horizon`` steps and ``rate`` Hz, a move a step."""
     base = load_design(family)
-    settings = replace(base.parameters.settings, horizon=horizon, rate=rate)
+    settings = replace(base.parameters.settings, horizon=horizon, rate=rate, blocks=None)
     return replace(base, name=f"{family}_h{horizon}_{rate:g}hz", parameters=replace(base.parameters, settings=settings))
 
 
@@ -65,17 +67,23 @@ def grid(
     rates: Sequence[float] = RATES,
 ) -> list[dict[str, Any]]:
     """The rows before they run: at each road and cargo, each family's clipped LQR, its horizons at ``GRID_RATE``
-    and its rates at ``GRID_HORIZON``."""
+    and its rates at ``GRID_HORIZON``, and its shipped plan where that is not among them."""
     rows = []
     for family, lqr, mode in families:
         points = [(h, GRID_RATE) for h in horizons] + [(GRID_HORIZON, r) for r in rates if r != GRID_RATE]
+        shipped = load_design(family)
+        settings = shipped.parameters.settings
+        on_grid = settings.blocks is None and (settings.horizon, settings.rate) in points
         for road, cargo in cases:
             length = DURATIONS.get(road, duration)
             designs = [(0, 0.0, load_design(lqr))] + [(h, r, design_at(family, h, r)) for h, r in points]
+            if not on_grid:
+                designs.append((settings.horizon, settings.rate, shipped))
             for horizon, rate, design in designs:
                 spec = RunSpec(controller=design, cargo=cargo, road=road, mode=mode, duration=length)
+                moves = len(design.parameters.settings.moves) if horizon else None
                 rows.append(dict(family=family, horizon=horizon, rate=rate, road=road, cargo=cargo, mode=mode,
-                                 preview=design.preview is not None, spec=spec))  # fmt: skip
+                                 preview=design.preview is not None, moves=moves, spec=spec))  # fmt: skip
     return rows
 
 
@@ -99,6 +107,7 @@ def _row(planned: dict[str, Any], summary: dict[str, Any]) -> dict[str, Any]:
         "qp_failures": None if plans is None else plans["qp_failures"],
         "solve_time_mean": None if plans is None else plans["solve_time_mean"],
         "solve_time_max": None if plans is None else plans["solve_time_max"],
+        "moves": planned["moves"],
     }
 
 
@@ -122,5 +131,5 @@ def mpc_study(
     store = Store(out / FOLDER)
     rows = [_row(p, store.get(run_key(p["spec"]))["summary"]) for p in planned]
     write_results(rows, out / "mpc.csv")  # each row's keys are COLUMNS, in order
-    mpc_figure(rows, out / "mpc.png")
+    mpc_figure(rows, out / "mpc.png", GRID_RATE, GRID_HORIZON)
     return rows

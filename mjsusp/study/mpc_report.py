@@ -20,17 +20,24 @@ def groups(rows: Sequence[dict[str, Any]]) -> dict[tuple[str, str, float], list[
     return out
 
 
-def _shipped(group: Sequence[dict[str, Any]]) -> tuple[int, float]:
-    """The shipped design's horizon and rate of a group's family."""
+def _shipped(group: Sequence[dict[str, Any]]) -> dict[str, Any] | None:
+    """The row of the shipped plan of a group's family (its horizon, rate and moves), None where the grid lacks it."""
     from mjsusp.laws.designs import load_design
 
     settings = load_design(group[0]["family"]).parameters.settings
-    return settings.horizon, settings.rate
+    plan = (settings.horizon, float(settings.rate), len(settings.moves))
+    return next((r for r in group if r["horizon"] and (r["horizon"], float(r["rate"]), r["moves"]) == plan), None)
 
 
-def mpc_figure(rows: Sequence[dict[str, Any]], path: Path) -> Path:
-    """Cost, energy drawn and peak travel against the horizon (at the shipped rate) and the rate (at the shipped
-    horizon), each ÷ the clipped LQR's, for each family on the custom road at its heaviest cargo."""
+def _on_line(row: dict[str, Any]) -> bool:
+    """Whether a row is on the grid's lines (a move a step)."""
+    return bool(row["horizon"]) and row["moves"] == row["horizon"]
+
+
+def mpc_figure(rows: Sequence[dict[str, Any]], path: Path, grid_rate: float, grid_horizon: int) -> Path:
+    """Cost, energy drawn and peak travel against the horizon's time (s, at ``grid_rate``) and the rate (at
+    ``grid_horizon``), each ÷ the clipped LQR's, for each family on the custom road at its heaviest cargo; the
+    shipped plan a star on the horizon's row."""
     from mjsusp.study.figures import pyplot, save_figure
 
     plt = pyplot()
@@ -40,15 +47,21 @@ def mpc_figure(rows: Sequence[dict[str, Any]], path: Path) -> Path:
         if road != rows[0]["road"] or cargo != heaviest:
             continue
         lqr = group[0]
-        horizon, rate = _shipped(group)
-        by_horizon = sorted((r for r in group if r["horizon"] and r["rate"] == rate), key=lambda r: r["horizon"])
-        by_rate = sorted((r for r in group if r["horizon"] == horizon), key=lambda r: r["rate"])
+        lines = [r for r in group if _on_line(r)]
+        by_horizon = sorted((r for r in lines if r["rate"] == grid_rate), key=lambda r: r["horizon"])
+        by_rate = sorted((r for r in lines if r["horizon"] == grid_horizon), key=lambda r: r["rate"])
+        shipped = _shipped(group)
         for axis_row, (series, key) in enumerate(((by_horizon, "horizon"), (by_rate, "rate"))):
             for axis, quantity in zip(axes[axis_row], ("cost", "energy_drawn", "peak_travel_f")):
                 base = lqr[quantity]
-                values = [r[quantity] / base if base else math.nan for r in series]
-                axis.plot([r[key] for r in series], values, marker="o", ms=3, label=family)
-    for axis_row, (key, unit) in enumerate((("horizon", "steps"), ("rate", "Hz"))):
+                at = [r["horizon"] / r["rate"] if key == "horizon" else r["rate"] for r in series]
+                (line,) = axis.plot(at, [r[quantity] / base if base else math.nan for r in series], marker="o", ms=3,
+                                    label=family)  # fmt: skip
+                if key == "horizon" and shipped is not None and base:
+                    axis.plot(shipped["horizon"] / shipped["rate"], shipped[quantity] / base, marker="*", ms=11,
+                              color=line.get_color(), ls="none")  # fmt: skip
+    for axis_row, (key, unit) in enumerate((("horizon", f"s (at {grid_rate:g} Hz; ★ the shipped plan)"),
+                                            ("rate", f"Hz (horizon {grid_horizon})"))):  # fmt: skip
         for axis, quantity in zip(axes[axis_row], ("cost", "energy drawn", "peak travel (front)")):
             axis.set_xscale("log")
             axis.axhline(1.0, color="0.6", lw=0.8)
@@ -72,6 +85,8 @@ def horizon_table(rows: Sequence[dict[str, Any]], road: str, cargo: float) -> st
         lqr = group[0]
         for row in group:
             label = "clipped LQR" if not row["horizon"] else f"{row['horizon']} @ {row['rate']:g} Hz"
+            if row["horizon"] and row["moves"] != row["horizon"]:
+                label += f" in {row['moves']} moves"
             table.append({
                 "family": family, "plan": label,
                 "cost": f"{row['cost']:.4g} ({signed_percent(row['cost'] / lqr['cost'] - 1)})",
@@ -91,8 +106,7 @@ def verdicts(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for (family, _road, _cargo), group in groups(rows).items():
         lqr = group[0]
-        horizon, rate = _shipped(group)
-        shipped = next((r for r in group if r["horizon"] == horizon and r["rate"] == rate), None)
+        shipped = _shipped(group)
         if shipped is None:  # a grid without the shipped plan
             continue
         entry = out.setdefault(family, {"lower": 0, "cases": 0, "cost": [], "energy": [], "inside": 0, "lqr_out": 0})
