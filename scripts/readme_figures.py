@@ -10,7 +10,14 @@ The commands, in order (each one's wall time in ``FIGURES.md``, the machine stat
 * ``mjsusp experiment pareto`` and ``achievable --out DIR/search``: the design search and what it answers;
 * ``mjsusp experiment mpc --out DIR/mpc``: MPC against the clipped LQR;
 * ``mjsusp validate --out DIR/validation``: the MuJoCo truck against the linear model;
-* ``python scripts/bench.py --short --repeat 3``: the speed table (``DIR/bench.txt``).
+* ``python scripts/bench.py --short --repeat 3``: the speed table (``DIR/bench.txt``);
+* ``python scripts/skyhook_comfort.py --out DIR/skyhook``: the skyhook design's comfort and tire load against
+  passive (README's design table);
+* ``python scripts/levelled_deflection.py DIR/levelled_deflection.png``: the levelled design's deflection
+  along the custom road (README's levelled section);
+* ``python -m pytest -q tests/test_driving.py tests/test_levelled.py``: the complex model's and the levelled
+  designs' figures README quotes from the runs those tests make, each held to its quoted precision there
+  (``DIR/held_by_tests.txt``).
 
 ``--quick`` runs each with ``--quick`` (and the benchmark with ``--startup``): minutes, for trying the script.
 A command that fails stops the script with its exit status; what ran before it stays in ``DIR``.
@@ -35,6 +42,10 @@ def commands(out: Path, quick: bool) -> list[tuple[str, list[str], Path | None]]
     mjsusp = [sys.executable, "-m", "mjsusp.app.cli", "--quiet"]
     fast = ["--quick"] if quick else []
     bench = [sys.executable, str(Path(__file__).with_name("bench.py"))]
+    script = [sys.executable, str(Path(__file__).with_name("skyhook_comfort.py"))]
+    deflection = [sys.executable, str(Path(__file__).with_name("levelled_deflection.py"))]
+    held = Path(__file__).resolve().parents[1] / "tests"
+    tests = [str(held / name) for name in ("test_driving.py", "test_levelled.py")]
     return [
         ("the main job", [*mjsusp, "reproduce", "--out", str(out / "study"), *fast], None),
         ("the design search", [*mjsusp, "experiment", "pareto", "--out", str(out / "search"), *fast], None),
@@ -42,6 +53,9 @@ def commands(out: Path, quick: bool) -> list[tuple[str, list[str], Path | None]]
         ("MPC against the clipped LQR", [*mjsusp, "experiment", "mpc", "--out", str(out / "mpc"), *fast], None),
         ("the validation", [*mjsusp, "validate", "--out", str(out / "validation")], None),
         ("the speed", [*bench, *(["--startup"] if quick else ["--short", "--repeat", "3"])], out / "bench.txt"),
+        ("skyhook against passive", [*script, "--out", str(out / "skyhook")], None),
+        ("the levelled deflection", [*deflection, str(out / "levelled_deflection.png")], None),
+        ("the figures the tests hold", [sys.executable, "-m", "pytest", "-q", *tests], out / "held_by_tests.txt"),
     ]
 
 
@@ -79,7 +93,9 @@ def main() -> int:
         "Where each of README's sections finds its figures: the study's in `study/report.md` (sections 3a–3i; what "
         "preview buys is 3i, its rows in `study/preview/preview.csv`), the design search in `search/pareto.md` and "
         "`search/achievable.md`, MPC in `mpc/mpc.md` and `mpc/mpc/mpc.csv`, the agreement with the linear model in "
-        "`validation/`, the speed table in `bench.txt`.",
+        "`validation/`, the speed table in `bench.txt`, the skyhook design's in `skyhook/skyhook.md`, the levelled "
+        "deflection in `levelled_deflection.png`, and the complex model's and the levelled designs' (held to "
+        "README's precision by their tests) in `held_by_tests.txt`.",
     ]
     (args.out / "FIGURES.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {args.out / 'FIGURES.md'}", file=sys.stderr)
