@@ -20,7 +20,7 @@ from mjsusp.model.driving import (
     shifted_gear,
     starting_gear,
 )
-from mjsusp.model.force_laws import RPM, bushing_excess, road_point, slip_force
+from mjsusp.model.force_laws import RPM, bushing_excess, road_contact, road_point, slip_force
 from mjsusp.model.mjcf import TruckModel, hub_rest_height
 
 
@@ -154,13 +154,15 @@ class DrivingTruck:
             hub_vx, hub_vz = float(sens[axle.hub_vx]), float(sens[axle.hub_vz])
             last_vx, last_vz = self.previous_hub_velocity[i]
             self.previous_hub_velocity[i] = (hub_vx, hub_vz)
-            z_road, slope = road_heights[i]
-            c = 1.0 / math.sqrt(1.0 + slope * slope)
-            s = slope * c
-            distance = (hub_z - z_road) * c
+            z_road, _ = road_heights[i]
+            # the nearest point of the road's polyline (within the free tire's radius) and the normal from it
+            distance, c, s = road_contact(
+                self.road_z, self.road_x0, self.road_inverse_dx, self.last_segment, hub_x, hub_z,
+                rest + axle.preload / axle.kt,
+            )  # fmt: skip
             # the tire damper takes the hub's velocity at the step's middle (as mjsusp.laws.controller explains)
             centred_vx, centred_vz = 1.5 * hub_vx - 0.5 * last_vx, 1.5 * hub_vz - 0.5 * last_vz
-            distance_rate = (centred_vz - slope * centred_vx) * c
+            distance_rate = c * centred_vz - s * centred_vx
             spring = axle.preload + axle.kt * (rest - distance)
             if spring <= 0.0:  # the hub beyond the free tire's reach: no spring, no damper, no force at all
                 spring = normal = 0.0

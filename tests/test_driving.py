@@ -211,7 +211,7 @@ def test_energy_ledger_of_the_whole_truck_closes_on_the_custom_road(custom_runs)
 @pytest.mark.slow
 def test_the_ledger_closes_as_readme_quotes_over_the_custom_road(custom_runs):
     """README, the complex model: the ledger closes to 1e-4 of the energy dissipated over the 2.4 km custom road,
-    passive empty (5e-5) and ride_quality_half at 18 t (5e-6), 125 s each (``balance_residual``, as
+    passive empty (−4e-5) and ride_quality_half at 18 t (−2e-5), 125 s each (``balance_residual``, as
     ``mjsusp validate`` reports it)."""
     for key, result in custom_runs.items():
         energy = result.summary["energy"]
@@ -221,15 +221,15 @@ def test_the_ledger_closes_as_readme_quotes_over_the_custom_road(custom_runs):
     assert_quoted(
         *(
             (custom_runs[key].summary["energy"]["balance_residual"], quoted, f"the ledger's residual of {key}")
-            for key, quoted in ((("passive", 0.0), "5e-5"), (("ride_quality_half", 18000.0), "5e-6"))
+            for key, quoted in ((("passive", 0.0), "-4e-5"), (("ride_quality_half", 18000.0), "-2e-5"))
         )
     )
 
 
 @pytest.mark.slow
 def test_the_ledgers_residual_falls_with_the_step_as_readme_quotes():
-    """README, the complex model: ride_quality_half, empty, custom road (125 s): the residual −1.7e-4 at 2 ms,
-    −7.5e-5 at 1 ms, −7.2e-6 at 0.5 ms; the engine's work over the road 7.221 MJ at each step."""
+    """README, the complex model: ride_quality_half, empty, custom road (125 s): the residual −1.5e-4 at 2 ms,
+    −2.8e-5 at 1 ms, −5.5e-6 at 0.5 ms; the engine's work over the road 7.220 MJ at each step."""
     runs = {
         dt: simulate(
             RunSpec(controller="ride_quality_half", cargo=0.0, road="custom", duration=125.0, mode="nonlinear", dt=dt)
@@ -240,7 +240,7 @@ def test_the_ledgers_residual_falls_with_the_step_as_readme_quotes():
     assert residuals[0] > residuals[1] > residuals[2]  # it falls with the step
     figures = []
     for (dt, energy), residual, work in zip(
-        runs.items(), ("-1.7e-4", "-7.5e-5", "-7.2e-6"), ("7.221", "7.221", "7.221")
+        runs.items(), ("-1.5e-4", "-2.8e-5", "-5.5e-6"), ("7.220", "7.220", "7.220")
     ):
         figures.append((energy["balance_residual"], residual, f"the residual at {dt * 1e3:g} ms"))
         figures.append((energy["engine"] / 1e6, work, f"the engine's work (MJ) at {dt * 1e3:g} ms"))

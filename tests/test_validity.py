@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import DATA
 
-from mjsusp.core.errors import InputError, SimulationDiverged
+from mjsusp.core.errors import SimulationDiverged
 from mjsusp.model import driving
 from mjsusp.model.mjcf import hub_rest_height
 from mjsusp.model.road import Road
@@ -47,20 +47,20 @@ def test_a_step_in_the_road_leaves_the_envelope_at_constant_speed(height):
 
 
 @pytest.mark.parametrize("height", sorted(STEPS))
-def test_the_complex_model_refuses_a_step_its_tire_cannot_take(height):
-    """In the complex model (8 s over the 1 m step the truck turned 400° in pitch), the step is refused before the
-    run, naming its place: the point contact's deflection would jump there without work (docs/design.md, "Sharp
-    edges")."""
+def test_the_complex_model_stops_at_a_step_its_truck_cannot_drive(height):
+    """In the complex model (8 s over the 1 m step the truck turned 400° in pitch before the validity envelope; its
+    contact takes every road), the run stops where the front tire is compressed beyond its wheel's radius, at the
+    step (x = 60 m at 20 m/s, its front axle 4.6 m ahead of the start: t ≈ 2.8 s)."""
     spec = RunSpec(controller="passive", road=str(STEPS[height]), speed=20.0, duration=4.0, mode="nonlinear")
-    with pytest.raises(InputError, match=r"has an edge the complex model's tire cannot take at x = 59\.\d+ m"):
+    with pytest.raises(SimulationDiverged, match=r"at t = 2\.[78]\d+ s: front tire compression = 0\.\d+ m, beyond"):
         simulate(spec)
 
 
 @pytest.mark.parametrize(("height", "mode", "code", "words"), [
-    (2.0, "nonlinear", 2, "has an edge the complex model's tire cannot take"),
+    (2.0, "nonlinear", 3, "front tire compression"),
     (1.0, "limited", 3, "front tire compression"),
 ])  # fmt: skip
-def test_the_command_line_refuses_or_stops_over_a_step(cli, tmp_path, height, mode, code, words):
+def test_the_command_line_stops_over_a_step(cli, tmp_path, height, mode, code, words):
     result = cli(
         "simulate",
         "--road",

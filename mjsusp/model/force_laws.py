@@ -92,6 +92,47 @@ def road_point(heights: np.ndarray, x0: float, inverse_spacing: float, last: int
 
 
 @njit(cache=True)
+def road_contact(
+    heights: np.ndarray, x0: float, inverse_spacing: float, last: int, hub_x: float, hub_z: float, reach: float
+) -> tuple[float, float, float]:
+    """The tire's contact with the road as :func:`road_point` samples it: the distance (m) from the hub to the
+    nearest point of the road's polyline within ``reach`` m of it (the free tire's radius), and the unit normal
+    (−s, c) from that point to the hub, as (distance, c, s).
+
+    The tire spring's energy ½·kt·(free radius − distance)² is then a function of the hub's position alone, and
+    the normal force kt·(free radius − distance) along the normal is its gradient: the contact is conservative
+    where the road has kinks, where the distance along the normal of the segment under the hub (what a point
+    contact takes) jumps by about r·Δcos α without the hub moving (:mod:`mjsusp.model.road_envelope`). On a
+    straight segment under the hub the two are the same. A hub at or below the road under it (beyond any valid
+    state) takes that segment's normal, its distance negative."""
+    spacing = 1.0 / inverse_spacing
+    under, slope = road_point(heights, x0, inverse_spacing, last, hub_x)
+    if hub_z <= under:
+        c = 1.0 / math.sqrt(1.0 + slope * slope)
+        return (hub_z - under) * c, c, slope * c
+    # the segments within reach (-1: the level before the road's start, last + 1: after its end), at least one
+    first = min(max(int(math.floor((hub_x - reach - x0) * inverse_spacing)), -1), last + 1)
+    final = max(min(int(math.floor((hub_x + reach - x0) * inverse_spacing)), last + 1), first)
+    best, near_x, near_z = math.inf, hub_x, under
+    for i in range(first, final + 1):
+        if i < 0:  # the level beyond the road's start
+            px, pz = min(hub_x, x0), heights[0]
+        elif i > last:  # beyond its end
+            px, pz = max(hub_x, x0 + (last + 1) * spacing), heights[last + 1]
+        else:
+            ax, az = x0 + i * spacing, heights[i]
+            rise = heights[i + 1] - az
+            share = ((hub_x - ax) * spacing + (hub_z - az) * rise) / (spacing * spacing + rise * rise)
+            share = min(max(share, 0.0), 1.0)
+            px, pz = ax + share * spacing, az + share * rise
+        squared = (hub_x - px) ** 2 + (hub_z - pz) ** 2
+        if squared < best:
+            best, near_x, near_z = squared, px, pz
+    distance = math.sqrt(best)
+    return distance, (hub_z - near_z) / distance, -(hub_x - near_x) / distance
+
+
+@njit(cache=True)
 def rolling_force(c1: float, c2: float, c3: float, c4: float, pressure: float, normal: float) -> float:
     """Eq 4-7's magnitude C1 + C2·N + C3·N/P + C4·N²/P for a tire on the road (N > 0), else 0, N."""
     if normal <= 0.0:

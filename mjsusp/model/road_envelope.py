@@ -1,7 +1,7 @@
-"""The road as a tire sees it: the envelope of a profile by the rolling wheel, and the edges the complex model's point
-contact cannot take (docs/design.md, "Sharp edges").
+"""The road as a tire sees it: the envelope of a profile by the rolling wheel (docs/design.md, "Sharp edges").
 
-Both tire laws touch the road at one point under the hub (docs/design.md, section 10.2). A real tire cannot follow a
+Both tire laws touch the road at one point (docs/design.md, section 10.2): the constant-speed tire under the hub,
+the complex model's at the road's nearest point. A real tire cannot follow a
 feature shorter than its contact patch or sharper than its radius: it bridges a pothole narrower than itself and
 climbs a step along an arc about its corner. So the road a run's point contact sees is the road *enveloped* by the
 wheel. First the path of the hub of a rigid ring of the wheel's radius R rolling over the profile, lowered by R:
@@ -36,36 +36,30 @@ Measured over a 0.3 m deep, 0.5 m long pothole with vertical walls at x = 100 m 
 that averaged over the patch -5.6e-4 / +7.1e-3 (slip 1.0 kJ); the closing (the surface the ring touches, which
 keeps the rims it pivots on as kinks) -5.4e-3 / +2.6e-2.
 
-What the complex model's point contact cannot take (:func:`first_edge`, ``EDGE_JUMP``). Its tire takes its deflection
-along the normal of the heightfield segment under the hub, d = (z_hub − z_road)·cos α, so where the slope changes
-from α₁ to α₂ the deflection jumps by about r·(cos α₁ − cos α₂), r the wheel's radius, without the hub moving: the
-tire spring's energy, ½·F_s²/kt in the ledger, changes by about the wheel load times that jump with no work done.
-Smaller steps do not help: the jump is geometric (a 10 cm step, empty: -1.35e-2, -1.38e-2, -1.28e-2 at 1, 0.5 and
-0.25 ms). The jump that counts is the largest change of r·cos α within one wheel diameter of road, the ring's reach,
-so that a kink split over two nodes counts once (:func:`deflection_jumps`). Measured (passive, 20 m/s, 1 ms, 10 s, a
-step up or down or a pothole at x = 100 m, enveloped; the larger |``balance_residual``| of up and down at 0 / 9 000 /
-18 000 kg, and the jump empty / loaded): steps of 2 cm 2.9e-4 / 7.7e-5 / 2.6e-5 (1.3 / 0.7 mm), 5 cm 2.9e-3 /
-1.4e-3 / 8.0e-4 (8.0 / 4.2 mm), 10 cm 1.35e-2 / 5.3e-3 / 5.6e-3 (27.9 / 15.9 mm), 12 cm 1.6e-2 / 7.5e-3 (38.9 /
-22.3 mm), 15 cm 2.3e-2 / 1.1e-2 (51 / 33 mm), 20 cm 3.3e-2 / 1.9e-2 / 2.0e-2 (79 / 53 mm); potholes (deep × long) of
-0.3 × 0.3 m at most 2.5e-4 (2.6 / 1.3 mm), 0.3 × 0.5 m 1.0e-3 / 5.6e-4 / 7.9e-4 (21.6 / 11.5 mm), 0.3 × 0.6 m
-7.1e-3 / 2.9e-3 (44 / 26 mm), 0.3 × 1.0 m 2.6e-2 / 3.2e-2 / 2.2e-2 (133 / 98 mm), 0.05 × 0.5 m 1.5e-3 / 3.8e-4 /
-7.9e-5 (8.0 / 4.2 mm), 0.1 × 0.8 m 8.4e-3 / 6.3e-3 / 2.6e-3 (27.9 / 15.9 mm); a smooth bump 0.3 m high and 2 m long
-(0.15·(1 − cos πs)), which launches the truck, 1.1e-2 / 2.0e-2 (39 mm). So a run of the complex model refuses a road
-whose jump exceeds ``EDGE_JUMP`` = 2.5 cm: every edge measured below it kept a 10 s run's ledger within 7.5e-3, and
-22 of the 27 beyond it broke the ledger's 1 % bound (``sim.ledger.RESIDUAL_BOUND``; the other 5 within 2.2e-3 to
-8.7e-3). ISO class E makes at most 1.5 cm (100 km); class F 2.0-4.4 cm, refused empty and, loaded, over a few km
-(of its complex-model runs, 20 s at 0 / 9 000 / 18 000 kg and seeds 0 and 1, 5 of 6 left the validity envelope or
-broke the ledger's bound, with the envelope or without); G and H 6.7-23 cm; the smooth roads at most 7 mm (iso-D,
-100 km). The constant-speed modes' tire is vertical and has no such jump: they take every road. There the steps
-above closed within 5.1e-3, and the potholes, on a road otherwise flat that dissipates little, within 1.8e-2
-(0.3 × 0.3 m, empty: 7 J of 405 J); that error, of the road's work at the kinks of its rate, halves with the step
-(1.8e-2, 1.2e-2, 5.7e-3 at 1, 0.5 and 0.25 ms).
+The complex model's contact (:func:`mjsusp.model.force_laws.road_contact`) takes the distance from the hub to the
+nearest point of the road's polyline and pushes along the normal from that point: the tire spring's energy is a
+function of the hub's position alone, and the contact is conservative over every kink of the enveloped road. It
+first took the distance along the normal of the segment under the hub, (z_hub − z_road)·cos α, which where the
+slope changes from α₁ to α₂ jumps by about r·(cos α₁ − cos α₂) without the hub moving: 10 s runs (passive, 20 m/s,
+1 ms, a step up or down or a pothole at x = 100 m, enveloped; empty / 9 000 / 18 000 kg) missed the ledger by up to
+2.9e-3 over 5 cm steps, 1.35e-2 / 5.3e-3 / 5.6e-3 over 10 cm steps, 3.3e-2 over 20 cm ones, 2.6e-2 over a 0.3 m
+deep, 1 m long pothole, and a run refused every road whose jump exceeded 2.5 cm. With the nearest point the same
+runs close within 6.2e-4 (steps of 2-20 cm, up and down), 4.1e-4 (potholes 0.05-0.3 m deep, 0.3-1 m long) and
+4.0e-4 (a smooth bump 0.3 m high and 2 m long, 0.15·(1 − cos πs), which launches the truck), and the complex model
+takes every road: one its truck cannot drive leaves the validity envelope (:mod:`mjsusp.sim.checks`: over a 1 m
+or 2 m step the front tire is compressed beyond its wheel's radius at t = 2.8 s, over a 0.3 m step the empty truck
+turns over, on ISO F to H the truck turns over or leaves the road), with exit 3. What remains of the ledger's
+error is the step's: ISO D at 9 000 kg (ride_quality_half_levelled, 20 s) -2.1e-3 at 1 ms, -1.9e-4 at 0.5 ms,
+3.3e-5 at 0.25 ms. The constant-speed modes' tire is vertical, at the hub's x: there the steps above closed within
+5.1e-3, and the potholes, on a road otherwise flat that dissipates little, within 1.8e-2 (0.3 × 0.3 m, empty: 7 J
+of 405 J); that error, of the road's work at the kinks of its rate, halves with the step (1.8e-2, 1.2e-2, 5.7e-3 at
+1, 0.5 and 0.25 ms).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
@@ -73,9 +67,6 @@ from mjsusp.model.road_grid import Road
 
 #: m: a road the rigid ring reaches everywhere to within this is kept as it is (see the module's docstring)
 ENVELOPE_TOLERANCE = 3e-3
-#: m: the largest jump of the complex model's point-contact deflection, r·Δcos α within one wheel diameter of road
-#: (the module's docstring: every edge measured below it kept a 10 s run's ledger within 7.5e-3)
-EDGE_JUMP = 0.025
 
 
 def ring(radius: float, spacing: float) -> np.ndarray:
@@ -153,58 +144,3 @@ def _within_the_ring(z: np.ndarray, spacing: float, radius: float) -> bool:
     lift = -ring(radius, spacing)  # R − √(R² − u²), by offset
     half = lift.size // 2
     return all(np.abs(z[k:] - z[:-k]).max(initial=0.0) <= lift[half + k] for k in range(1, half + 1))
-
-
-@dataclass(frozen=True)
-class Edge:
-    """A change of the road's slope the complex model's point contact cannot take (:func:`first_edge`).
-
-    Attributes
-    ----------
-    x : float
-        Where the road is steepest within the change, m (the start of that grid segment).
-    slope_from, slope_to : float
-        The road's slope where it is flattest and where steepest within one wheel diameter, in the order of x.
-    jump : float
-        r·(cos α_flattest − cos α_steepest), m: how far the point contact's deflection jumps over the change.
-    """
-
-    x: float
-    slope_from: float
-    slope_to: float
-    jump: float
-
-
-def deflection_jumps(road: Road, radius: float, x_end: float = math.inf) -> tuple[np.ndarray, np.ndarray, int]:
-    """How far the complex model's point contact, under a hub ``radius`` m above ``road``, jumps over each stretch of
-    one wheel diameter of it before ``x_end`` m: r·(largest − smallest cos α of its segments), m, one a stretch (the
-    i-th starts at the i-th segment); with the segments' slopes and the stretch's length in segments."""
-    last = road.z.size - 1 if not math.isfinite(x_end) else int(math.ceil((x_end - road.x0) / road.spacing)) + 1
-    z = road.z[: max(2, min(road.z.size, last + 1))]
-    slope = np.diff(z) / road.spacing
-    cosine = 1.0 / np.sqrt(1.0 + slope * slope)
-    width = min(cosine.size, max(2, int(round(2.0 * radius / road.spacing))))  # segments in one wheel diameter
-    if not radius * (cosine.max() - cosine.min()) > 0.0:
-        return np.zeros(cosine.size - width + 1), slope, width
-    windows = np.lib.stride_tricks.sliding_window_view(cosine, width)  # a view: windows[i] = cosine[i : i + width]
-    return radius * (windows.max(axis=1) - windows.min(axis=1)), slope, width
-
-
-def first_edge(road: Road, radius: float, x_end: float = math.inf, bound: float = EDGE_JUMP) -> Edge | None:
-    """The first change of ``road``'s slope, before ``x_end`` m, over which a point contact under a hub ``radius``
-    m above the road jumps by more than ``bound`` m (:func:`deflection_jumps`; the module's docstring says why and
-    where the bound comes from); None if there is none."""
-    jumps, slope, width = deflection_jumps(road, radius, x_end)
-    beyond = jumps > bound
-    if not beyond.any():
-        return None
-    start = int(np.argmax(beyond))
-    window = 1.0 / np.sqrt(1.0 + slope[start : start + width] ** 2)
-    flattest, steepest = int(np.argmax(window)), int(np.argmin(window))
-    first, second = sorted((flattest, steepest))
-    return Edge(
-        x=road.x0 + (start + steepest) * road.spacing,
-        slope_from=float(slope[start + first]),
-        slope_to=float(slope[start + second]),
-        jump=float(radius * (window[flattest] - window[steepest])),
-    )

@@ -85,9 +85,9 @@ ENVELOPE_PITCH = math.radians(30.0)
 #: m: a hub this far beyond the free tire's reach (its gap to the road) means the truck has left the road. The
 #: custom road's bumps throw an empty truck's wheel at most 0.26 m off the road at 20 m/s; the 0.3 m × 2 m bump
 #: throws its rear hub 1.15 m up (nonlinear; 0.52 m limited), a flight the model still takes (its ledger closes
-#: to 0.8 % over 15 s, empty; the complex model now refuses that bump before it runs, its point contact's jump
-#: beyond ``mjsusp.model.road_envelope.EDGE_JUMP``); without the envelope, a 2 m step in the road threw the truck's
-#: hubs 58-60 m up within 8 s (all measured at every step).
+#: to 0.8 % over 15 s, empty, with the contact along the normal of the segment under the hub; 4.0e-4 over 10 s
+#: with the nearest-point contact, :func:`mjsusp.model.force_laws.road_contact`); without the envelope, a 2 m step
+#: in the road threw the truck's hubs 58-60 m up within 8 s (all measured at every step).
 ENVELOPE_GAP = 2.0
 #: The engine's speed at most this many times its map's last speed (``nonlinear`` mode). The map ends where the
 #: governor cuts the torque to 0 (2500 rpm by default; a diesel's overrun ends a few hundred rpm beyond it), and the

@@ -141,7 +141,7 @@ _excess = force_laws.bushing_excess
 
 
 _map_torque, _shift = force_laws.map_torque, force_laws.shifted_gear_on
-_road_point, _rolling_force = force_laws.road_point, force_laws.rolling_force
+_road_point, _rolling_force, _road_contact = force_laws.road_point, force_laws.rolling_force, force_laws.road_contact
 
 
 @njit(cache=True)
@@ -236,12 +236,13 @@ def forces(
             hub_vx, hub_vz = s[a[I_VEL_F + side]], s[a[I_VEL_F + side] + 2]
             last_vx, last_vz = st[S_HUB_VX_F + 2 * side], st[S_HUB_VZ_F + 2 * side]
             st[S_HUB_VX_F + 2 * side], st[S_HUB_VZ_F + 2 * side] = hub_vx, hub_vz
-            z_road, slope = (z_f, slope_f) if side == 0 else (z_r, slope_r)
-            c = 1.0 / math.sqrt(1.0 + slope * slope)
-            sn = slope * c
-            distance = (hub_z - z_road) * c
+            z_road = z_f if side == 0 else z_r
+            free = p[P_REST] + p[base + A_PRELOAD] / p[base + A_KT]  # the free tire's radius
+            distance, c, sn = _road_contact(
+                road, p[P_ROAD_X0], p[P_ROAD_INVERSE_DX], int(p[P_ROAD_LAST]), hub_x, hub_z, free
+            )
             centred_vx, centred_vz = 1.5 * hub_vx - 0.5 * last_vx, 1.5 * hub_vz - 0.5 * last_vz
-            distance_rate = (centred_vz - slope * centred_vx) * c
+            distance_rate = c * centred_vz - sn * centred_vx
             spring = p[base + A_PRELOAD] + p[base + A_KT] * (p[P_REST] - distance)
             if spring <= 0.0:
                 spring = 0.0

@@ -74,8 +74,10 @@ DRIVING_LOSSES = (
 #: J: the smallest energy scale of a ledger's residual (the module's docstring)
 ENERGY_FLOOR = 1.0
 #: The largest |balance_residual| a ledger promises. Measured at 1 ms: the complex model closes to ~1e-4 on the
-#: shipped roads, the constant-speed modes to 1e-3…8e-3 on the random roads (the tire damper's and the road's work
-#: on a rough road are second-order in dt); a sharp edge the point contact cannot follow breaks it.
+#: shipped roads, to 2.2e-3 on ISO D and E and within 6.2e-4 over steps, potholes and bumps
+#: (:mod:`mjsusp.model.road_envelope`; its error is the step's: 1.9e-4 at 0.5 ms on ISO D), the constant-speed modes
+#: to 1e-3…8e-3 on the random roads (the tire damper's and the road's work on a rough road are second-order in dt)
+#: and 1.8e-2 over a pothole on a road that dissipates little.
 RESIDUAL_BOUND = 1e-2
 #: A loss below −LOSS_TOLERANCE × the energy scale is negative dissipation, not rounding.
 LOSS_TOLERANCE = 1e-9

@@ -29,10 +29,10 @@ from mjsusp.laws.registry import family_for
 from mjsusp.model.driving import AxleAddresses, axle_addresses
 from mjsusp.model.mjcf import TruckModel, sprung_share
 from mjsusp.model.road import Road, flat_road
-from mjsusp.model.road_envelope import EDGE_JUMP, contact_length, first_edge, tire_envelope
+from mjsusp.model.road_envelope import contact_length, tire_envelope
 from mjsusp.model.vehicle import GRAVITY, LoadedTruck
 from mjsusp.sim.native import timers_off
-from mjsusp.sim.spec import DRIVING_ROAD_SLACK, ROAD_MARGIN, RunSpec, generated_road, preview_reach
+from mjsusp.sim.spec import RunSpec, generated_road, preview_reach
 
 #: Load sensing: the truck stands at rest this long (s) while its static deflections are read and averaged.
 REST_TIME = 0.5
@@ -140,9 +140,7 @@ _ENVELOPING = threading.Lock()
 
 def tire_road(spec: RunSpec, truck: LoadedTruck, road: Road) -> Road:
     """``road`` as the run's tires see it: enveloped by the smaller wheel, over the shorter static contact patch,
-    where the wheels cannot follow it (:func:`mjsusp.model.road_envelope.tire_envelope`), else ``road`` itself. In
-    the complex model, InputError naming the first edge its point contact cannot take within the road the truck may
-    reach (:func:`mjsusp.model.road_envelope.first_edge`; the constant-speed modes' vertical tire takes every road)."""
+    where the wheels cannot follow it (:func:`mjsusp.model.road_envelope.tire_envelope`), else ``road`` itself."""
     radius = min(truck.front.wheel_radius, truck.rear.wheel_radius)
     footprint = min(
         contact_length(axle.wheel_radius, load / axle.tire_stiffness)
@@ -155,21 +153,7 @@ def tire_road(spec: RunSpec, truck: LoadedTruck, road: Road) -> Road:
         known = None if known is road else known
         with _ENVELOPING:
             _ENVELOPES.setdefault(road, {})[(radius, footprint)] = known
-    seen = road if known is None else known
-    if spec.mode == "nonlinear":
-        reach = seen.x0 + truck.wheelbase + ROAD_MARGIN + DRIVING_ROAD_SLACK * spec.speed * spec.duration
-        hub = max(truck.front.wheel_radius, truck.rear.wheel_radius)
-        edge = first_edge(seen, hub, reach)
-        if edge is not None:
-            raise InputError(
-                f"road {road.name} has an edge the complex model's tire cannot take at x = {edge.x:.2f} m: "
-                + ("as its wheels envelop it, " if known is not None else "")
-                + f"its slope changes from {edge.slope_from:+.3f} to {edge.slope_to:+.3f} within one wheel diameter "
-                f"({2 * hub:.2f} m), so that the point contact's deflection would jump by {edge.jump:.3f} m, beyond "
-                f"the {EDGE_JUMP:g} m it takes (a step, a kerb or a pothole's rim; docs/design.md, 'Sharp edges'): "
-                "smooth the road there, or run it at constant speed (--mode limited)"
-            )
-    return seen
+    return road if known is None else known
 
 
 def check_static_load(truck: LoadedTruck) -> None:
