@@ -65,19 +65,20 @@ from mjsusp.model.mjcf import TruckModel, hub_rest_height
 #: (W, inf: none) and the force limit (N, inf: none), the suspension velocities' and the hubs' horizontal
 #: velocities' and the deflections' sensor columns, the passive dampers' coefficients (N·s/m), integral action
 #: (1/0) and the climb filter's dt/τ, the previewed points (M; 0: none), their first offset and spacing (m), the
-#: solver's address, Ts (s), the wheelbase (m), the travel limit (m), whether the climb is held (1/0), then where each
-#: matrix starts
+#: solver's address, Ts (s), the wheelbase (m), the travel limit (m), whether the climb is held (1/0), the road's
+#: velocities' columns of the F_w, T_w, U_w and V_w blocks (2 a move with preview; else 1, the road's velocity
+#: the same under both wheels over the whole horizon: each block's columns summed), then where each matrix starts
 (NZ, NX, MOVES, HOLD, REST, POWER_F, POWER_R, FORCE_LIMIT, VELOCITY_F, VELOCITY_R, HUB_VX_F, HUB_VX_R,
  DEFLECTION_F, DEFLECTION_R, DAMPING_F, DAMPING_R, INTEGRAL, CLIMB_FILTER, POINTS, POINT_FIRST, POINT_SPACING,
- ADDRESS, SAMPLE_TIME, WHEELBASE, TRAVEL, CLIMB_HELD) = range(26)  # fmt: skip
+ ADDRESS, SAMPLE_TIME, WHEELBASE, TRAVEL, CLIMB_HELD, W_COLUMNS) = range(27)  # fmt: skip
 #: the blocks after the header, each one's start in the header's entry AT_<block>
 MATRICES = (
     "H", "F_x", "F_w", "G", "T_x", "T_w", "U_x", "U_w", "V_x", "V_u", "V_w", "K", "scale", "columns", "velocity",
     "inverse", "blocks",
 )  # fmt: skip
 (AT_H, AT_FX, AT_FW, AT_G, AT_TX, AT_TW, AT_UX, AT_UW, AT_VX, AT_VU, AT_VW, AT_K, AT_SCALE, AT_COLUMNS, AT_VELOCITY,
- AT_INVERSE, AT_BLOCKS) = range(26, 26 + len(MATRICES))  # fmt: skip
-HEADER = 26 + len(MATRICES)
+ AT_INVERSE, AT_BLOCKS) = range(27, 27 + len(MATRICES))  # fmt: skip
+HEADER = 27 + len(MATRICES)
 #: state: the plan's phase (steps since it was made), the held forces (N), the integrators (m·s), the steps each
 #: integrator held (anti-windup), the road's mean climb (m/s), the plans made, those that fell back, the QPs' worst
 #: residual, their iterations and their solve times (DAQP's own clock: sum and largest, s), the plans DAQP solved
@@ -186,7 +187,14 @@ def arrays(law: FeedbackLaw, truck_model: TruckModel, dt: float) -> LawArrays:
     header[ADDRESS] = float(solver_address())
     columns = np.array([sensors[name].start + component for name, component in STATE_SENSORS], dtype=float)
     velocity = np.array([1.0 if "vel" in name else 0.0 for name, _ in STATE_SENSORS])
-    blocks = {name: np.ascontiguousarray(getattr(plan, name), dtype=float).ravel() for name in MATRICES[:13]}
+    uniform = law.preview is None  # one road velocity, under both wheels at every move: each W block's row sums
+    header[W_COLUMNS] = 1 if uniform else 2 * plan.moves
+    blocks = {}
+    for name in MATRICES[:13]:
+        block = np.asarray(getattr(plan, name), dtype=float)
+        if uniform and name in ("F_w", "T_w", "U_w", "V_w"):
+            block = block.sum(axis=1)
+        blocks[name] = np.ascontiguousarray(block).ravel()
     blocks["columns"], blocks["velocity"] = columns, velocity
     blocks["inverse"] = np.ascontiguousarray(np.linalg.inv(plan.H)).ravel()
     lengths = np.asarray(plan.blocks or (1,) * plan.horizon, dtype=float)
@@ -214,8 +222,8 @@ def _state_size(nmoves: int, nz: int, n: int) -> int:
 
 @njit(cache=True, nogil=True)
 def _buffers(params, state):
-    """The state's buffers: x₀, W, f, bupper, blower, sense, z, λ, the last plan's moves U, the predicted
-    velocities, the solver's work."""
+    """The state's buffers: x₀, W, f, bupper, blower, sense, z, λ, the last plan's moves (its corrections c, N,
+    as in force at the next plan's moves' starts), the predicted velocities, the solver's work."""
     nz, n, nmoves = int(params[NZ]), int(params[NX]), int(params[MOVES])
     m = nz + 6 * nmoves
     sizes = (n, 2 * nmoves, nz, m, m, m, nz, m, 2 * nmoves, 2 * nmoves)
@@ -277,50 +285,55 @@ def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz,
                     road, points, first, spacing, start
                 )
                 W[2 * k + side] = rise / (blocks[1, k] * Ts) - (state[CLIMB] if integral else 0.0)
-    F_x, F_w = _block(params, AT_FX, nz, n), _block(params, AT_FW, nz, 2 * nmoves)
+    wcols = int(params[W_COLUMNS])
+    F_x, F_w = _block(params, AT_FX, nz, n), _block(params, AT_FW, nz, wcols)
     for i in range(nz):
         total = 0.0
         for j in range(n):
             total += F_x[i, j] * x0[j]
-        for j in range(2 * nmoves):
+        for j in range(wcols):
             total += F_w[i, j] * W[j]
         f[i] = total
     travel_rows = 4 * nmoves
     rows = 6 * nmoves  # the travel's, then the forces'
-    T_x, T_w = _block(params, AT_TX, travel_rows, n), _block(params, AT_TW, travel_rows, 2 * nmoves)
+    T_x, T_w = _block(params, AT_TX, travel_rows, n), _block(params, AT_TW, travel_rows, wcols)
     travel = params[TRAVEL]
     for r in range(travel_rows):
         total = travel
         for j in range(n):
             total += T_x[r, j] * x0[j]
-        for j in range(2 * nmoves):
+        for j in range(wcols):
             total += T_w[r, j] * W[j]
         bupper[nz + r] = total
         blower[nz + r] = -NO_BOUND
     # the power limit's bounds: v̂_0 measured, v̂_k the last plan's prediction (its moves shifted by a plan)
     V_x, V_u, V_w = (_block(params, AT_VX, 2 * nmoves, n), _block(params, AT_VU, 2 * nmoves, 2 * nmoves),
-                     _block(params, AT_VW, 2 * nmoves, 2 * nmoves))  # fmt: skip
+                     _block(params, AT_VW, 2 * nmoves, wcols))  # fmt: skip
     for r in range(2 * nmoves):
         total = 0.0
         for j in range(n):
             total += V_x[r, j] * x0[j]
         for j in range(2 * nmoves):
-            total += V_u[r, j] * moves[j] + V_w[r, j] * W[j]
+            total += V_u[r, j] * moves[j]
+        for j in range(wcols):
+            total += V_w[r, j] * W[j]
         predicted[r] = total
     predicted[0], predicted[1] = velocity_f, velocity_r
     # each move's force u = U_x·x₀ + U_c·C + U_w·W within ±b: the rows' bounds ±b − U_x·x₀ − U_w·W (in 10 kN)
-    U_x, U_w = _block(params, AT_UX, 2 * nmoves, n), _block(params, AT_UW, 2 * nmoves, 2 * nmoves)
+    U_x, U_w = _block(params, AT_UX, 2 * nmoves, n), _block(params, AT_UW, 2 * nmoves, wcols)
     force = params[FORCE_LIMIT]
-    first = np.empty(2)  # the first move's bounds (N)
+    first_f = first_r = 0.0  # the first move's bounds (N)
     for r in range(2 * nmoves):
         speed = abs(predicted[r])
         bound = min(force, params[POWER_F + r % 2] / (VELOCITY_EPSILON if speed < VELOCITY_EPSILON else speed))
-        if r < 2:
-            first[r] = bound
+        if r == 0:
+            first_f = bound
+        elif r == 1:
+            first_r = bound
         offset = 0.0
         for j in range(n):
             offset += U_x[r, j] * x0[j]
-        for j in range(2 * nmoves):
+        for j in range(wcols):
             offset += U_w[r, j] * W[j]
         bound, offset = min(bound / FORCE_UNIT, NO_BOUND), offset / FORCE_UNIT
         bupper[nz + travel_rows + r], blower[nz + travel_rows + r] = bound - offset, -bound - offset
@@ -375,7 +388,8 @@ def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz,
             u = 0.0
             for j in range(n):
                 u -= K[side, j] * x0[j]
-            state[HELD_F + side] = min(max(u, -first[side]), first[side])
+            bound = first_f if side == 0 else first_r
+            state[HELD_F + side] = min(max(u, -bound), bound)
         for j in range(2 * nmoves):
             moves[j] = 0.0
         for j in range(sense.size):
