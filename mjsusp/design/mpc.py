@@ -190,12 +190,12 @@ class Plan:
     horizon: int
     sample_time: float
     travel: float
-    blocks: tuple[int, ...] = ()
+    blocks: tuple[int, ...]
 
     @property
     def moves(self) -> int:
         """M, the moves a plan makes (each held over its block of ``blocks``' steps)."""
-        return len(self.blocks) if self.blocks else self.horizon
+        return len(self.blocks)
 
     @property
     def size(self) -> int:
@@ -210,7 +210,7 @@ class Plan:
 
 def _prediction(A: np.ndarray, B: np.ndarray, E: np.ndarray, blocks: tuple[int, ...]) -> tuple[np.ndarray, ...]:
     """Φ, Γ, Ψ (each step's k = 0 … N: (N+1, n, ·)) of x_k = Φ_k·x₀ + Γ_k·U + Ψ_k·W, move j held over its block's
-    steps, and each step's move (N,)."""
+    steps."""
     n, m, r = A.shape[0], B.shape[1], E.shape[1]
     move_of = np.repeat(np.arange(len(blocks)), blocks)
     steps = move_of.size
@@ -224,7 +224,7 @@ def _prediction(A: np.ndarray, B: np.ndarray, E: np.ndarray, blocks: tuple[int, 
         Psi[k + 1] = A @ Psi[k]
         Gamma[k + 1][:, j * m : (j + 1) * m] += B
         Psi[k + 1][:, j * r : (j + 1) * r] += E
-    return Phi, Gamma, Psi, move_of
+    return Phi, Gamma, Psi
 
 
 def _block_sums(values: np.ndarray, blocks: tuple[int, ...]) -> np.ndarray:
@@ -251,7 +251,7 @@ def condensed_plan(design: LqrDesign, settings: MpcSettings, velocity_rows: np.n
     closed = A - B @ K
     Qc = Q - Nq @ K - K.T @ Nq.T + K.T @ R @ K
     Nc = Nq - K.T @ R
-    Phi, Gamma, Psi, _ = _prediction(closed, B, E, blocks)
+    Phi, Gamma, Psi = _prediction(closed, B, E, blocks)
     weights = np.concatenate([np.broadcast_to(Qc, (N, n, n)), P[None]])  # the stages' cost, the terminal P
     weighted = np.einsum("kia,kij->kaj", Gamma, weights)  # Γ_kᵀ·Q_k
     cross_x = _block_sums(np.einsum("ij,kia->kja", Nc, Phi[:N]), blocks)  # Σ_block N_cᵀ·Φ_k: (M, m, n)

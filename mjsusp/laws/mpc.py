@@ -197,7 +197,7 @@ def arrays(law: FeedbackLaw, truck_model: TruckModel, dt: float) -> LawArrays:
         blocks[name] = np.ascontiguousarray(block).ravel()
     blocks["columns"], blocks["velocity"] = columns, velocity
     blocks["inverse"] = np.ascontiguousarray(np.linalg.inv(plan.H)).ravel()
-    lengths = np.asarray(plan.blocks or (1,) * plan.horizon, dtype=float)
+    lengths = np.asarray(plan.blocks, dtype=float)
     blocks["blocks"] = np.concatenate([np.cumsum(lengths) - lengths, lengths])  # each move's first step, its steps
     parts, at = [header], HEADER
     for index, name in enumerate(MATRICES):
@@ -269,11 +269,10 @@ def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz,
         for i in VERTICAL_VELOCITIES:
             x0[i] -= state[CLIMB]
         x0[8], x0[9] = state[XI_F], state[XI_R]
-    held = state[CLIMB] if params[CLIMB_HELD] != 0.0 and not integral else 0.0  # without preview (docstring)
-    for k in range(2 * nmoves):
-        W[k] = held
     points = int(params[POINTS])
-    if points > 0:
+    if points == 0:  # the road's mean climb held (the docstring), under both wheels: one column (W_COLUMNS)
+        W[0] = state[CLIMB] if params[CLIMB_HELD] != 0.0 and not integral else 0.0
+    else:
         speed = max(0.5 * (sensors[int(params[HUB_VX_F])] + sensors[int(params[HUB_VX_R])]), 0.0)
         Ts, first, spacing = params[SAMPLE_TIME], params[POINT_FIRST], params[POINT_SPACING]
         ahead, wheelbase = speed * Ts, params[WHEELBASE]

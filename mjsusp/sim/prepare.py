@@ -104,7 +104,7 @@ def prepare(spec: RunSpec, visuals: bool = False) -> PreparedRun:
     design.check_mode(spec.mode)
     truck = spec.vehicle.loaded(spec.cargo)
     check_static_load(truck)
-    road = tire_road(spec, truck, spec.make_road())
+    road = tire_road(truck, spec.make_road())
     needed = spec.speed * spec.duration + truck.wheelbase + preview_reach(design)
     if road.length + 1e-9 < needed and spec.mode != "nonlinear":  # a driving run stops at the road's end
         raise InputError(f"road {road.name} is {road.length:g} m long, the run needs {needed:g} m")
@@ -138,7 +138,7 @@ _ENVELOPES: weakref.WeakKeyDictionary[Road, dict[tuple[float, float], Road | Non
 _ENVELOPING = threading.Lock()
 
 
-def tire_road(spec: RunSpec, truck: LoadedTruck, road: Road) -> Road:
+def tire_road(truck: LoadedTruck, road: Road) -> Road:
     """``road`` as the run's tires see it: enveloped by the smaller wheel, over the shorter static contact patch,
     where the wheels cannot follow it (:func:`mjsusp.model.road_envelope.tire_envelope`), else ``road`` itself."""
     radius = min(truck.front.wheel_radius, truck.rear.wheel_radius)
