@@ -4,6 +4,9 @@ which promise broke."""
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -49,22 +52,45 @@ def test_a_broken_promise_is_named():
     rounding = checked({**ledger, "slip_r": -1e-7}, ("drag", "slip_r"))  # −1e-10 of the scale: rounding
     assert rounding["ledger_holds"]
     broken = checked({**ledger, "slip_r": 1.0, "balance_residual": 2 * RESIDUAL_BOUND}, ("drag", "slip_r"))
-    assert broken["ledger_violations"] == ["the energy balance does not close: residual 0.02 of 1000 J (bound 0.01)"]
+    assert broken["ledger_violations"] == [
+        "the energy balance does not close: residual 0.002 of 1000 J (bound 0.001); beyond the bound is most often the "
+        "time step's own error over fast contact events (a tire lifting off or crossing a rough road's kinks), which a "
+        "smaller --dt shows"
+    ]
     assert not checked({**ledger, "slip_r": 1.0, "balance_residual": float("nan")}, ("slip_r",))["ledger_holds"]
 
 
-def test_a_pothole_the_point_contact_cannot_follow_is_flagged(tmp_path):
-    """A 0.3 m deep, 0.5 m long pothole: the tire's point contact falls into it and strikes its far edge within a
-    step, and the balance does not close; the summary says so rather than passing it off."""
+def test_a_pothole_the_tire_strikes_within_a_step_is_flagged_and_a_finer_step_closes_it(tmp_path):
+    """A 0.3 m deep, 0.5 m long pothole (enveloped), empty, ``limited``: the tire lifts off into it and strikes its far
+    edge within a step, and at 1 ms the step's own error leaves the balance open (measured -6.9e-3: 17 J of 2.4 kJ);
+    the summary says so rather than passing it off, and a finer step closes it (-6.6e-4 at 0.25 ms). The same road
+    in ``linear`` mode, with no lift-off, closes to rounding (measured 4e-7)."""
     x = np.arange(0.0, 800.0, 0.05)
     z = np.where((x > 300.0) & (x < 300.5), -0.3, 0.0)
     road = tmp_path / "pothole.csv"
     road.write_text("x,z\n" + "\n".join(f"{a:.2f},{b:.3f}" for a, b in zip(x, z)), encoding="utf-8")
-    energy = simulate(RunSpec(controller="passive", cargo=0.0, road=str(road), duration=17.0, mode="limited")).summary[
-        "energy"
-    ]
-    assert not energy["ledger_holds"] and abs(energy["balance_residual"]) > RESIDUAL_BOUND
-    assert energy["ledger_violations"][-1].startswith("the energy balance does not close")
+
+    def energy(mode: str, dt: float) -> dict:
+        spec = RunSpec(controller="passive", cargo=0.0, road=str(road), duration=17.0, mode=mode, dt=dt)
+        return simulate(spec, progress=False).summary["energy"]
+
+    coarse = energy("limited", 1e-3)
+    assert not coarse["ledger_holds"] and abs(coarse["balance_residual"]) > RESIDUAL_BOUND
+    assert coarse["ledger_violations"][-1].startswith("the energy balance does not close")
+    fine = energy("limited", 2.5e-4)
+    assert fine["ledger_holds"] and abs(fine["balance_residual"]) < abs(coarse["balance_residual"]) / 5
+    assert abs(energy("linear", 1e-3)["balance_residual"]) < 1e-5
+
+
+@pytest.mark.parametrize("mode", ["linear", "limited"])
+@pytest.mark.parametrize("controller", ["passive", "ride_quality_half"])
+def test_the_constant_speed_ledger_closes_on_a_rough_road(mode, controller):
+    """ISO D, 9 000 kg, 20 s: the road works on the tire damper with the damper's force held over its step, as every
+    other force works; with the trapezoid rule for the whole tire force it put ½(F_td,k+1 − F_td,k)·Δz_r into the road
+    and left 2.7e-3 to 5.3e-3 open (measured 1.5e-6 to 2.7e-5 now)."""
+    spec = RunSpec(controller=controller, cargo=9000.0, road="iso-D", duration=20.0, mode=mode)
+    energy = simulate(spec, progress=False).summary["energy"]
+    assert energy["ledger_holds"] and abs(energy["balance_residual"]) < 1e-4
 
 
 def test_simulate_warns_in_one_line_where_the_ledger_does_not_hold(cli, tmp_path):
@@ -80,3 +106,27 @@ def test_simulate_warns_in_one_line_where_the_ledger_does_not_hold(cli, tmp_path
     flat = cli("simulate", "--controller", "passive", "--cargo", "0", "--road", "flat", "--duration", "1", "--mode",
                "limited", "--out", str(tmp_path / "flat"))  # fmt: skip
     assert flat.returncode == 0 and "ledger" not in flat.stderr
+
+
+def _ledger_script():
+    path = Path(__file__).resolve().parents[1] / "scripts" / "ledger_residuals.py"
+    spec = importlib.util.spec_from_file_location("ledger_residuals", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_residual_table_s_script_runs_every_feature_in_every_mode(tmp_path):
+    """``scripts/ledger_residuals.py --quick`` (docs/design.md, section 9.4): a row per feature kind, ISO C-E and
+    the pothole's three steps; every ``linear`` residual over a feature within 1e-4 (measured ≤ 2.4e-5 over 7 s) and
+    on ISO C-E within the bound (1.7e-4 over 14 s: the last step's half-step term, bounded, on a smaller scale), the
+    pothole's shrinking with the step."""
+    script = _ledger_script()
+    table = script.residuals(tmp_path, quick=True)
+    assert list(table)[:5] == ["steps up", "steps down", "potholes", "bump", "ISO C-E"]
+    for row in list(table)[:5]:
+        assert set(table[row]) == set(script.MODES) and table[row]["linear"] < (1e-4 if row != "ISO C-E" else 1e-3)
+    pothole = [table[row]["limited"] for row in list(table)[5:]]
+    assert len(pothole) == 3 and pothole[0] > RESIDUAL_BOUND > pothole[2]
+    text = script.markdown(table)
+    assert text.count("\n") == 2 + len(table) and "| pothole 0.3 x 0.5 m, empty, 0.25 ms | – |" in text

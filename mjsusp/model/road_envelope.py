@@ -50,10 +50,10 @@ takes every road: one its truck cannot drive leaves the validity envelope (:mod:
 or 2 m step the front tire is compressed beyond its wheel's radius at t = 2.8 s, over a 0.3 m step the empty truck
 turns over, on ISO F to H the truck turns over or leaves the road), with exit 3. What remains of the ledger's
 error is the step's: ISO D at 9 000 kg (ride_quality_half_levelled, 20 s) -2.1e-3 at 1 ms, -1.9e-4 at 0.5 ms,
-3.3e-5 at 0.25 ms. The constant-speed modes' tire is vertical, at the hub's x: there the steps above closed within
-5.1e-3, and the potholes, on a road otherwise flat that dissipates little, within 1.8e-2 (0.3 × 0.3 m, empty: 7 J
-of 405 J); that error, of the road's work at the kinks of its rate, halves with the step (1.8e-2, 1.2e-2, 5.7e-3 at
-1, 0.5 and 0.25 ms).
+3.3e-5 at 0.25 ms. The constant-speed modes' tire is vertical, at the hub's x: there the steps, potholes and bump above
+close within 1e-4 in ``linear`` mode and in ``limited`` mode where the tire stays on the road; where it lifts off,
+the step's error at the lift-off and the strike leaves up to 8.9e-4 over steps down and 5.9e-3 over potholes at
+1 ms (the 0.3 × 0.5 m pothole, empty: 6.9e-3, 3.2e-3, 6.6e-4 at 1, 0.5, 0.25 ms; docs/design.md, section 9.4).
 """
 
 from __future__ import annotations

@@ -12,9 +12,11 @@ end: every loss ≥ 0 (to rounding, ``LOSS_TOLERANCE`` of the scale) and the res
 summary says whether it holds (``ledger_holds``) and, if not, why (``ledger_violations``).
 
 Constant speed (``linear``, ``limited``: :class:`EnergyRecorder`, :func:`constant_speed_ledger`). Nothing acts
-along x; the road supplies energy from outside (its work on the tires by the trapezoid rule), the actuators from
-inside. With the tire force F = F_s + F_td (spring part F_s = F_static + kt·(z_r − z_u), clipped at 0 off the
-road in ``limited`` mode; damper part F_td = F − F_s) and d/dt(½·F_s²/kt) = F_s·(ż_r − ż_u):
+along x; the road supplies energy from outside, the actuators from inside. With the tire force F = F_s + F_td
+(spring part F_s = F_static + kt·(z_r − z_u), clipped at 0 off the road in ``limited`` mode; damper part
+F_td = F − F_s) and d/dt(½·F_s²/kt) = F_s·(ż_r − ż_u), the road works on the tire spring by the trapezoid rule,
+½(F_s,k + F_s,k+1)·Δz_r (with the Euler step it closes a linear spring's balance but for its first and last
+step's), and on the tire damper with the damper's force held over its step, F_td,k·Δz_r, as every other force is:
 
     ΔE_mechanical + ΔE_tire_springs = W_road + W_actuators − W_suspension_dampers − W_tire_dampers
 
@@ -73,12 +75,14 @@ DRIVING_LOSSES = (
 )
 #: J: the smallest energy scale of a ledger's residual (the module's docstring)
 ENERGY_FLOOR = 1.0
-#: The largest |balance_residual| a ledger promises. Measured at 1 ms: the complex model closes to ~1e-4 on the
-#: shipped roads, to 2.2e-3 on ISO D and E and within 6.2e-4 over steps, potholes and bumps
-#: (:mod:`mjsusp.model.road_envelope`; its error is the step's: 1.9e-4 at 0.5 ms on ISO D), the constant-speed modes
-#: to 1e-3…8e-3 on the random roads (the tire damper's and the road's work on a rough road are second-order in dt)
-#: and 1.8e-2 over a pothole on a road that dissipates little.
-RESIDUAL_BOUND = 1e-2
+#: The largest |balance_residual| a ledger promises. Measured at 1 ms (docs/design.md, section 9.4;
+#: ``scripts/ledger_residuals.py``): the constant-speed modes close to ~1e-5 on ISO C-E and within 1e-4 over steps,
+#: potholes and a bump wherever the tire stays on the road; the complex model to ~1e-4 on the shipped roads and
+#: within 6.2e-4 over steps, potholes and bumps. Beyond it is the time step's own error over fast contact events,
+#: which halves or better with the step: a tire that lifts off into a pothole and strikes its far edge (``limited``,
+#: empty: 6.9e-3, 3.2e-3, 6.6e-4 at 1, 0.5, 0.25 ms) and the complex model's tire crossing the vertices of a rough
+#: road (ISO D at 9 000 kg: 2.1e-3 at 1 ms, 1.9e-4 at 0.5 ms).
+RESIDUAL_BOUND = 1e-3
 #: A loss below −LOSS_TOLERANCE × the energy scale is negative dissipation, not rounding.
 LOSS_TOLERANCE = 1e-9
 #: The actuators' supply over both actuators (J; outside the balance): the energy it gives less what it gets back,
@@ -135,7 +139,7 @@ class EnergyRecorder:
             wheel_mid = 0.5 * (columns[f"zdot_u{suffix}"][:-1] + columns[f"zdot_u{suffix}"][1:])
             self.work[f"tire_damper_{suffix}"] += float(np.dot(damper, run.road_rate[steps, axle] - wheel_mid)) * dt
             rise = np.diff(columns[f"z_r{suffix}"])
-            self.work[f"road_{suffix}"] += float(np.dot(0.5 * (force[:-1] + force[1:]), rise))
+            self.work[f"road_{suffix}"] += float(np.dot(0.5 * (spring[:-1] + spring[1:]) + damper, rise))
         energy = self._tire_spring_energy(run, columns)
         if self.tire_energy_start is None:
             self.tire_energy_start = float(energy[0])
@@ -346,7 +350,9 @@ def checked(ledger: dict[str, Any], losses: tuple[str, ...]) -> dict[str, Any]:
     residual = ledger["balance_residual"]
     if not abs(residual) <= RESIDUAL_BOUND:
         violations.append(
-            f"the energy balance does not close: residual {residual:.3g} of {scale:.6g} J (bound {RESIDUAL_BOUND:g})"
+            f"the energy balance does not close: residual {residual:.3g} of {scale:.6g} J (bound {RESIDUAL_BOUND:g}); "
+            "beyond the bound is most often the time step's own error over fast contact events (a tire lifting off "
+            "or crossing a rough road's kinks), which a smaller --dt shows"
         )
     ledger["ledger_holds"] = not violations
     ledger["ledger_violations"] = violations
