@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from mjsusp.rollout import RunSpec, simulate
-from mjsusp.sim.ledger import ENERGY_FLOOR, RESIDUAL_BOUND, checked, energy_scale
+from mjsusp.sim.ledger import DRIVING_RESIDUAL_BOUND, ENERGY_FLOOR, RESIDUAL_BOUND, checked, energy_scale
 
 
 def test_the_energy_scale_is_the_largest_flow_and_never_below_its_floor():
@@ -130,3 +130,18 @@ def test_the_residual_table_s_script_runs_every_feature_in_every_mode(tmp_path):
     assert len(pothole) == 3 and pothole[0] > RESIDUAL_BOUND > pothole[2]
     text = script.markdown(table)
     assert text.count("\n") == 2 + len(table) and "| pothole 0.3 x 0.5 m, empty, 0.25 ms | – |" in text
+
+
+def test_the_complex_model_s_ledger_is_held_to_its_own_bound():
+    """ride_quality_half on ISO C at 9 000 kg for 5 s: the complex model's tire crossing the road's vertices leaves
+    1.5e-3 at 1 ms (beyond the constant-speed ledger's 1e-3, within its own 5e-3), and 0.5 ms closes it further."""
+
+    def energy(dt: float) -> dict:
+        spec = RunSpec(
+            controller="ride_quality_half", cargo=9000.0, road="iso-C", duration=5.0, mode="nonlinear", dt=dt
+        )
+        return simulate(spec, progress=False).summary["energy"]
+
+    coarse = energy(1e-3)
+    assert RESIDUAL_BOUND < abs(coarse["balance_residual"]) < DRIVING_RESIDUAL_BOUND and coarse["ledger_holds"]
+    assert abs(energy(5e-4)["balance_residual"]) < abs(coarse["balance_residual"])

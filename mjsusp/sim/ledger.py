@@ -8,8 +8,9 @@ road at constant speed nothing is dissipated, ~1e-25 J, and a fraction of that m
     balance_residual = (ΔE_stored − (W_supplied − W_dissipated)) / max(W_dissipated, |W_supplied|, |ΔE_stored|, 1 J)
 
 :func:`checked` holds each ledger to its promises at the run's
-end: every loss ≥ 0 (to rounding, ``LOSS_TOLERANCE`` of the scale) and the residual within ``RESIDUAL_BOUND``; the
-summary says whether it holds (``ledger_holds``) and, if not, why (``ledger_violations``).
+end: every loss ≥ 0 (to rounding, ``LOSS_TOLERANCE`` of the scale) and the residual within its bound
+(``RESIDUAL_BOUND`` at constant speed, ``DRIVING_RESIDUAL_BOUND`` in the complex model); the summary says whether it
+holds (``ledger_holds``) and, if not, why (``ledger_violations``).
 
 Constant speed (``linear``, ``limited``: :class:`EnergyRecorder`, :func:`constant_speed_ledger`). Nothing acts
 along x; the road supplies energy from outside, the actuators from inside. With the tire force F = F_s + F_td
@@ -75,14 +76,20 @@ DRIVING_LOSSES = (
 )
 #: J: the smallest energy scale of a ledger's residual (the module's docstring)
 ENERGY_FLOOR = 1.0
-#: The largest |balance_residual| a ledger promises. Measured at 1 ms (docs/design.md, section 9.4;
-#: ``scripts/ledger_residuals.py``): the constant-speed modes close to ~1e-5 on ISO C-E and within 1e-4 over steps,
-#: potholes and a bump wherever the tire stays on the road; the complex model to ~1e-4 on the shipped roads and
-#: within 6.2e-4 over steps, potholes and bumps. Beyond it is the time step's own error over fast contact events,
-#: which halves or better with the step: a tire that lifts off into a pothole and strikes its far edge (``limited``,
-#: empty: 6.9e-3, 3.2e-3, 6.6e-4 at 1, 0.5, 0.25 ms) and the complex model's tire crossing the vertices of a rough
-#: road (ISO D at 9 000 kg: 2.1e-3 at 1 ms, 1.9e-4 at 0.5 ms).
+#: The largest |balance_residual| the constant-speed ledger promises: with the road's work as the Euler step does
+#: it, the ledger is exact to the discrete truck but for a run's first and last half step. Measured at 1 ms
+#: (docs/design.md, section 9.4; ``scripts/ledger_residuals.py``): ~1e-5 on ISO C-E and within 1e-4 over steps,
+#: potholes and a bump wherever the tire stays on the road. Beyond it is the step's own error where the tire leaves
+#: the road or meets it within a step, which falls with the step: into a pothole and against its far edge
+#: (``limited``, empty) 6.9e-3, 3.2e-3, 6.6e-4 at 1, 0.5, 0.25 ms.
 RESIDUAL_BOUND = 1e-3
+#: The largest |balance_residual| the complex model's ledger promises. Its tire pushes from the nearest point of the
+#: road's polyline, whose normal turns within a step where the hub passes a vertex, so that MuJoCo's Euler step
+#: gains or loses energy there that the continuous truck would not, an error that falls faster than the step:
+#: ride_quality_half_levelled on ISO D at 9 000 kg, 20 s, 2.1e-3, 1.9e-4, 3.3e-5 at 1, 0.5, 0.25 ms; at 1 ms, up
+#: to 2.9e-3 on ISO C-E (passive, 9 000 kg, 5 s), within 6.2e-4 over steps, potholes and bumps, ~1e-4 on the
+#: shipped roads.
+DRIVING_RESIDUAL_BOUND = 5e-3
 #: A loss below −LOSS_TOLERANCE × the energy scale is negative dissipation, not rounding.
 LOSS_TOLERANCE = 1e-9
 #: The actuators' supply over both actuators (J; outside the balance): the energy it gives less what it gets back,
@@ -179,7 +186,7 @@ def constant_speed_ledger(energy: EnergyRecorder, mechanical: tuple[float, float
     )
     dampers = work["damper_f"] + work["damper_r"]
     ledger.update(supply_ledger(energy.actuator, tuple(energy.positive), tuple(energy.negative), dampers))
-    return checked(ledger, CONSTANT_SPEED_LOSSES)
+    return checked(ledger, CONSTANT_SPEED_LOSSES, RESIDUAL_BOUND)
 
 
 def driving_step_work(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
@@ -325,7 +332,7 @@ class DrivingEnergyRecorder:
         )
         ledger.update(self.supply)
         ledger["damper_recoverable"] = float(self.actuator.regenerated(work["damper_f"] + work["damper_r"]))
-        return checked(ledger, self.LOSSES)
+        return checked(ledger, self.LOSSES, DRIVING_RESIDUAL_BOUND)
 
 
 #: The losses of a constant-speed run's ledger (J, ≥ 0)
@@ -338,9 +345,10 @@ def energy_scale(dissipated: float, supplied: float, stored_change: float) -> fl
     return max(dissipated, abs(supplied), abs(stored_change), ENERGY_FLOOR)
 
 
-def checked(ledger: dict[str, Any], losses: tuple[str, ...]) -> dict[str, Any]:
+def checked(ledger: dict[str, Any], losses: tuple[str, ...], bound: float = RESIDUAL_BOUND) -> dict[str, Any]:
     """``ledger`` with what it promises checked: ``ledger_holds`` (every loss ≥ 0 to rounding and
-    |``balance_residual``| ≤ ``RESIDUAL_BOUND``) and ``ledger_violations``, one sentence each broken promise."""
+    |``balance_residual``| ≤ ``bound``: ``RESIDUAL_BOUND`` at constant speed, ``DRIVING_RESIDUAL_BOUND`` in the
+    complex model) and ``ledger_violations``, one sentence each broken promise."""
     scale = ledger["energy_scale"]
     violations = [
         f"{name} is {ledger[name]:.6g} J: a loss below 0 (negative dissipation)"
@@ -348,9 +356,9 @@ def checked(ledger: dict[str, Any], losses: tuple[str, ...]) -> dict[str, Any]:
         if not ledger[name] >= -LOSS_TOLERANCE * scale
     ]
     residual = ledger["balance_residual"]
-    if not abs(residual) <= RESIDUAL_BOUND:
+    if not abs(residual) <= bound:
         violations.append(
-            f"the energy balance does not close: residual {residual:.3g} of {scale:.6g} J (bound {RESIDUAL_BOUND:g}); "
+            f"the energy balance does not close: residual {residual:.3g} of {scale:.6g} J (bound {bound:g}); "
             "beyond the bound is most often the time step's own error over fast contact events (a tire lifting off "
             "or crossing a rough road's kinks), which a smaller --dt shows"
         )
