@@ -1,6 +1,7 @@
 """Speed of the simulation engine, measured in one run on one machine (figures are ratios measured side by side).
 
-Prints first a user's start-up: a 0.01 s ``passive`` simulate as a process of its own against
+Prints first a user's start-up (the package's bytecode compiled first, as an install leaves it): a 0.01 s
+``passive`` simulate as a process of its own against
 ``python -c "import numpy, mujoco"`` (goal: at most 4 times), the same for an LQR design whose gains are in the disk
 cache (``ride_quality_half``, ``limited``), numba's own start beside them (the share of it no change to the package
 removes), and the first run after an install in the constant-speed modes and the complex model (a fresh numba cache:
@@ -28,6 +29,7 @@ only).
 from __future__ import annotations
 
 import argparse
+import compileall
 import contextlib
 import dataclasses
 import os
@@ -42,6 +44,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+import mjsusp
 from mjsusp.laws.designs import load_design
 from mjsusp.model.mjcf import TruckModel, exported_spec
 from mjsusp.rollout import RunSpec, prepare, simulate, simulate_many, simulate_prepared_many
@@ -119,6 +122,9 @@ def start_up(repeat: int) -> None:
     the disk cache (:mod:`mjsusp.design.gain_cache`), against ``import numpy, mujoco``; beside them numba's own start
     (its import and one function from its cache, which every run pays); and the first run's compilation of the
     engine's loops (a fresh numba cache)."""
+    # the package's bytecode as an install leaves it (pip compiles it; a Python that writes no bytecode, as
+    # PYTHONDONTWRITEBYTECODE asks, would compile ~60 modules' source at every start, ~0.15 s)
+    compileall.compile_dir(str(Path(mjsusp.__file__).parent), quiet=1)
     baseline = process_time([sys.executable, "-c", "import numpy, mujoco"], repeat + 1)
     with tempfile.TemporaryDirectory() as folder:
         run = simulate_command(folder, "passive")

@@ -19,19 +19,26 @@ from mjsusp.sim.output import versions
 HEAVY = ("control", "matplotlib", "dm_control", "scipy.signal")
 
 
-def _probe(controller: str, mode: str, out) -> tuple[int, list[str]]:
-    """A 0.01 s simulate in a fresh interpreter: its exit code and which of ``HEAVY`` it loaded."""
+#: The law families whose compiled entry point a process loaded (mjsusp.laws.family.LawFamily.address, cached)
+COMPILED = "sorted(f.name for f in __import__('mjsusp.laws.registry').laws.registry.FAMILIES if 'address' in vars(f))"
+
+
+def _probe(controller: str, mode: str, out, families: list | None = None) -> tuple[int, list[str]]:
+    """A 0.01 s simulate in a fresh interpreter: its exit code and which of ``HEAVY`` it loaded; ``families``, where
+    given, gets the law families whose entry point it compiled or loaded."""
     probe = (
         "import json, sys; from mjsusp.app.cli import main\n"
         f"code = main(['--quiet', 'simulate', '--controller', '{controller}', '--cargo', '0', '--road', 'flat',"
         f" '--mode', '{mode}', '--duration', '0.01', '--out', r'{out}'])\n"
         f"heavy = sorted(m for m in {HEAVY!r} if m in sys.modules)\n"
-        "print('HEAVY', json.dumps([code, heavy]), file=sys.stderr)"
+        f"print('HEAVY', json.dumps([code, heavy, {COMPILED}]), file=sys.stderr)"
     )
     result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=300)
     lines = [line for line in result.stderr.splitlines() if line.startswith("HEAVY ")]
     assert lines, result.stderr
-    code, heavy = json.loads(lines[-1][len("HEAVY ") :])
+    code, heavy, compiled = json.loads(lines[-1][len("HEAVY ") :])
+    if families is not None:
+        families.extend(compiled)
     return code, heavy
 
 
@@ -47,14 +54,18 @@ def primed(tmp_path_factory):
 
 @pytest.mark.parametrize("mode", ["limited", "nonlinear"])
 def test_a_short_passive_run_loads_no_python_control_matplotlib_dm_control_or_scipy_signal(primed, tmp_path, mode):
-    assert _probe("passive", mode, tmp_path / "run") == (0, [])
-    assert (tmp_path / "run" / "summary.json").is_file()
+    """Nor any law family's compiled code but its own (each family's entry point is a load from numba's cache)."""
+    families: list[str] = []
+    assert _probe("passive", mode, tmp_path / "run", families) == (0, [])
+    assert (tmp_path / "run" / "summary.json").is_file() and families == ["passive"]
 
 
 def test_a_short_run_of_a_cached_lqr_design_loads_none_of_them_and_writes_the_same_files(primed, tmp_path):
     """ride_quality_half's gains from the disk cache: nothing heavy loaded, and the trace and summary of the run
     that designed them, byte for byte."""
-    assert _probe("ride_quality_half", "limited", tmp_path / "run") == (0, [])
+    families: list[str] = []
+    assert _probe("ride_quality_half", "limited", tmp_path / "run", families) == (0, [])
+    assert families == ["lqr"]
     for name in ("trace.csv", "summary.json"):
         assert (tmp_path / "run" / name).read_bytes() == (primed / name).read_bytes(), name
 

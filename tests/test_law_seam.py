@@ -5,6 +5,7 @@ applies exactly what it commands; the shipped families sit in the registry once 
 from __future__ import annotations
 
 import dataclasses
+import pickle
 
 import numpy as np
 import pytest
@@ -139,6 +140,12 @@ def test_the_registry_holds_each_shipped_family_once_and_refuses_a_taken_approac
         design = load_design(name)
         assert design.approach in registry.family_for(design.approach).approaches
     assert registry.entries()[registry.index_of(BANG_BANG)] == bang_bang_entry.address
+    some = registry.entries([registry.FAMILIES[0], BANG_BANG])  # a batch's: the others' are not compiled
+    assert some[0] == registry.FAMILIES[0].address != 0 and some[registry.index_of(BANG_BANG)] == BANG_BANG.address
+    others = [some[i] for i, f in enumerate(registry.FAMILIES) if f not in (registry.FAMILIES[0], BANG_BANG)]
+    assert len(others) >= 3 and not any(others)
+    copy = pickle.loads(pickle.dumps(registry.FAMILIES[0]))  # an address is this process's alone: not carried
+    assert "address" in vars(registry.FAMILIES[0]) and "address" not in vars(copy) and copy.name == "passive"
 
 
 def test_a_design_file_of_the_family_is_checked_by_the_family(tmp_path):

@@ -40,7 +40,7 @@ class LawBatch:
         self.dt = dt
         arrays = [family.arrays(law, tm, dt) for family, law, tm in zip(self.families, laws, truck_models)]
         self.params, self.state = stacked(arrays)
-        self.entries = entries()
+        self.entries = entries(self.families)
         self.family = np.array([index_of(family) for family in self.families], dtype=np.int64)
         n = len(self.families)
         self.out = np.zeros((n, OUT_WIDTH))

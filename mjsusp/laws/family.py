@@ -23,22 +23,25 @@ A law family (:class:`LawFamily`, one module of :mod:`mjsusp.laws` each: :mod:`~
   (``variable_damping``: the ledger books the dampers' work on those coefficients, not on the vehicle's);
 * what the run's summary says of its state at the end (``end_summary``).
 
-The engine knows no family by name. Each family's step has a C entry point (``entry``: a numba ``cfunc`` of the
-signature :data:`LAW_ENTRY`, three lines, :func:`views` giving the step its arrays), and the loops call each truck's
-family through the entry's address (:func:`apply_law`; :func:`mjsusp.laws.registry.entries` lists them), as they
+The engine knows no family by name. Each family's step has a C entry point (``entry``: three lines of the
+signature :data:`LAW_ENTRY`, :func:`views` giving the step its arrays, which :attr:`LawFamily.address` compiles as a
+numba ``cfunc`` the first time a run takes the family, so that a run loads only its own family's code), and the
+loops call each truck's family through the entry's address (:func:`apply_law`; :func:`mjsusp.laws.registry.entries`
+lists them), as they
 call MuJoCo's step (:mod:`mjsusp.sim.native`): the addresses are data, not code, so that a new family needs no
 change to either loop and no new compilation of them, and the loops stay cached.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from llvmlite import ir
-from numba import carray, njit, types
+from numba import carray, cfunc, njit, types
 from numba.extending import intrinsic
 
 #: The compiled law's signature: step (int), dt (s), sensors, before (the sensor readings now and at the last
@@ -164,8 +167,9 @@ class LawFamily:
         The design files' ``approach`` values it takes.
     step : numba dispatcher
         The compiled law, of the signature :data:`LAW_STEP`.
-    entry : numba cfunc
-        Its C entry point, of the signature :data:`LAW_ENTRY`: ``step(step, dt, *views(...))``.
+    entry : function or numba cfunc
+        Its C entry point, of the signature :data:`LAW_ENTRY`: ``step(step, dt, *views(...))``; a plain function is
+        compiled as a ``cfunc`` (numba's cache kept) the first time :attr:`address` is read.
     arrays : callable
         ``arrays(law, truck_model, dt) -> LawArrays``: the design's law on one compiled truck
         (:class:`mjsusp.laws.controller.FeedbackLaw`), as the step reads it.
@@ -199,6 +203,16 @@ class LawFamily:
     end_summary: Callable | None = None
     columns: tuple[str, ...] = ()
     variable_damping: bool = False
+
+    @functools.cached_property
+    def address(self) -> int:
+        """The address of the family's compiled entry point (compiled, or loaded from numba's cache, on first use)."""
+        compiled = self.entry if hasattr(self.entry, "address") else cfunc(LAW_ENTRY, cache=True)(self.entry)
+        return int(compiled.address)
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The family without its address, which means nothing in another process (it compiles its own there)."""
+        return {name: value for name, value in vars(self).items() if name != "address"}
 
 
 def stacked(arrays: list[LawArrays]) -> tuple[np.ndarray, np.ndarray]:

@@ -57,13 +57,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import cfunc, njit
+from numba import njit
 
 from mjsusp.laws.controller import CLIMB_TIME_CONSTANT, FeedbackLaw
 from mjsusp.laws.design_file import FEEDBACK_FILE_KEYS, feedback_design
 from mjsusp.laws.family import (
-    LAW_ENTRY,
-    LAW_STEP,
     ROAD_HEIGHT_F,
     ROAD_HEIGHT_R,
     ROAD_SLOPE_F,
@@ -107,7 +105,7 @@ def _saturation(command: float, applied: float, force_limit: float) -> float:
     return 0.0
 
 
-@njit(LAW_STEP, cache=True, nogil=True)
+@njit(cache=True, nogil=True)
 def step(step, dt, sensors, before, road, params, state, out):  # noqa: ARG001 (the seam's signature)
     """The law's command, its power limit and its integrators' step (the module's docstring)."""
     ncolumns = int(params[NCOLUMNS])
@@ -163,9 +161,8 @@ def step(step, dt, sensors, before, road, params, state, out):  # noqa: ARG001 (
     out[5] = params[DAMPING_R]
 
 
-@cfunc(LAW_ENTRY, cache=True)
 def entry(step_, dt, sensors, before, road, sizes, params, state, out):
-    """:func:`step`'s C entry point (:mod:`mjsusp.laws.family`)."""
+    """:func:`step`'s C entry point, compiled the first time a run takes the family (:mod:`mjsusp.laws.family`)."""
     step(step_, dt, *views(sensors, before, road, sizes, params, state, out))
 
 

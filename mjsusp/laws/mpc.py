@@ -38,15 +38,13 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
-from numba import cfunc, njit
+from numba import njit
 
 from mjsusp.core.errors import InputError
 from mjsusp.design.mpc import FORCE_UNIT, MpcSettings, Plan, condensed_plan, suspension_velocity_rows
 from mjsusp.laws.controller import CLIMB_TIME_CONSTANT, STATE_SENSORS, FeedbackLaw
 from mjsusp.laws.design_file import FEEDBACK_FILE_KEYS, ControllerDesign, feedback_design, solved_designs
 from mjsusp.laws.family import (
-    LAW_ENTRY,
-    LAW_STEP,
     ROAD_HEIGHT_F,
     ROAD_SLOPE_F,
     ROAD_SLOPE_R,
@@ -395,7 +393,7 @@ def _plan_step(sensors, before, road, params, state, velocity_f, velocity_r, nz,
             sense[j] = 0.0  # a cold start next time
 
 
-@njit(LAW_STEP, cache=True, nogil=True)
+@njit(cache=True, nogil=True)
 def step(step, dt, sensors, before, road, params, state, out):  # noqa: ARG001 (the seam's signature)
     """The plan (every ``HOLD`` steps), the held force within the power limit, the passive dampers and the
     integrators (the module's docstring)."""
@@ -431,9 +429,8 @@ def step(step, dt, sensors, before, road, params, state, out):  # noqa: ARG001 (
                 state[XI_F + j] += dt * deflection
 
 
-@cfunc(LAW_ENTRY, cache=True)
 def entry(step_, dt, sensors, before, road, sizes, params, state, out):
-    """:func:`step`'s C entry point (:mod:`mjsusp.laws.family`)."""
+    """:func:`step`'s C entry point, compiled the first time a run takes the family (:mod:`mjsusp.laws.family`)."""
     step(step_, dt, *views(sensors, before, road, sizes, params, state, out))
 
 

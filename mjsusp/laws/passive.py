@@ -4,11 +4,11 @@ coefficients (Table 1.2), on the centred suspension velocity (docs/design.md, se
 from __future__ import annotations
 
 import numpy as np
-from numba import cfunc, njit
+from numba import njit
 
 from mjsusp.laws.controller import FeedbackLaw
 from mjsusp.laws.design_file import FEEDBACK_FILE_KEYS, feedback_design
-from mjsusp.laws.family import LAW_ENTRY, LAW_STEP, LawArrays, LawFamily, passive_damper, views
+from mjsusp.laws.family import LawArrays, LawFamily, passive_damper, views
 from mjsusp.model.mjcf import TruckModel
 
 #: params: each damper's k_now, k_before (N s/m: −1.5·b, 0.5·b), the sensordata column of its suspension's
@@ -18,7 +18,7 @@ DAMPER_STRIDE = 4
 NPARAMS = 8
 
 
-@njit(LAW_STEP, cache=True, nogil=True)
+@njit(cache=True, nogil=True)
 def step(step, dt, sensors, before, road, params, state, out):  # noqa: ARG001 (the seam's signature)
     """No actuator force; each damper −b·v̂ (:func:`mjsusp.laws.family.passive_damper`)."""
     out[0] = 0.0
@@ -31,9 +31,8 @@ def step(step, dt, sensors, before, road, params, state, out):  # noqa: ARG001 (
         out[4 + side] = params[base + DAMPING_F]
 
 
-@cfunc(LAW_ENTRY, cache=True)
 def entry(step_, dt, sensors, before, road, sizes, params, state, out):
-    """:func:`step`'s C entry point (:mod:`mjsusp.laws.family`)."""
+    """:func:`step`'s C entry point, compiled the first time a run takes the family (:mod:`mjsusp.laws.family`)."""
     step(step_, dt, *views(sensors, before, road, sizes, params, state, out))
 
 

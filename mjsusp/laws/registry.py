@@ -7,6 +7,8 @@ test adds one of its own with :func:`register` (docs/design.md, "Adding a contro
 
 from __future__ import annotations
 
+from collections.abc import Collection
+
 import numpy as np
 
 from mjsusp.laws import lqr, mpc, passive, skyhook
@@ -46,10 +48,11 @@ def file_keys() -> set[str]:
     return {key for family in FAMILIES for key in family.keys}
 
 
-def entries() -> np.ndarray:
-    """The addresses of every family's entry point (int64), in :data:`FAMILIES`' order: what the loops call each
-    truck's family through (:func:`mjsusp.laws.family.apply_law`)."""
-    return np.array([family.entry.address for family in FAMILIES], dtype=np.int64)
+def entries(used: Collection[LawFamily] | None = None) -> np.ndarray:
+    """The addresses of the families' entry points (int64), in :data:`FAMILIES`' order: what the loops call each
+    truck's family through (:func:`mjsusp.laws.family.apply_law`). Only the ``used`` families' (default: all) are
+    compiled; the others' are 0, which no truck of the batch calls."""
+    return np.array([family.address if used is None or family in used else 0 for family in FAMILIES], dtype=np.int64)
 
 
 def index_of(family: LawFamily) -> int:

@@ -47,11 +47,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import cfunc, njit
+from numba import njit
 
 from mjsusp.core.errors import InputError, shown
 from mjsusp.laws.design_file import FEEDBACK_KEYS, MAX_DAMPING, ControllerDesign, check_entry
-from mjsusp.laws.family import DAMPING_COLUMNS, LAW_ENTRY, LAW_STEP, LawArrays, LawFamily, centred, views
+from mjsusp.laws.family import DAMPING_COLUMNS, LawArrays, LawFamily, centred, views
 
 #: The keys of a design file's ``[skyhook]`` table: each a list [front, rear], N·s/m.
 SKYHOOK_KEYS = ("c_sky", "b_min", "b_max")
@@ -123,7 +123,7 @@ class SemiActiveLaw:
 NPARAMS = 12
 
 
-@njit(LAW_STEP, cache=True, nogil=True)
+@njit(cache=True, nogil=True)
 def step(step, dt, sensors, before, road, params, state, out):  # noqa: ARG001 (the seam's signature)
     """No actuator force; each damper −c·v̂ with c from the rule (:func:`damping`) on the centred velocities."""
     out[0] = 0.0
@@ -139,9 +139,8 @@ def step(step, dt, sensors, before, road, params, state, out):  # noqa: ARG001 (
         out[4 + side] = c
 
 
-@cfunc(LAW_ENTRY, cache=True)
 def entry(step_, dt, sensors, before, road, sizes, params, state, out):
-    """:func:`step`'s C entry point (:mod:`mjsusp.laws.family`)."""
+    """:func:`step`'s C entry point, compiled the first time a run takes the family (:mod:`mjsusp.laws.family`)."""
     step(step_, dt, *views(sensors, before, road, sizes, params, state, out))
 
 
