@@ -282,3 +282,35 @@ def test_the_engine_says_when_it_compiles_its_loop_and_how_long_it_took(tmp_path
     assert (
         engine._Progress(fresh, 10, None).compiling is False and engine._Progress(fresh, 10, False).compiling is False
     )
+
+
+def test_a_law_family_says_when_it_compiles_its_entry_point_and_how_long_it_took(tmp_path, monkeypatch, capsys):
+    """A family's entry point is compiled when a run first takes the family: where numba's cache has none yet (a
+    fresh module), that is said before and timed after; from the cache, nothing is said."""
+    import importlib
+
+    from mjsusp.core import progress
+    from mjsusp.laws.family import LawFamily
+
+    module = tmp_path / "fresh_family_for_the_test.py"
+    module.write_text(
+        "from numba import njit\nfrom mjsusp.laws.family import views\n\n\n"
+        "@njit(cache=True, nogil=True)\ndef step(step, dt, sensors, before, road, params, state, out):\n"
+        "    out[0] = 2.0 * params[0]\n\n\n"
+        "def entry(step_, dt, sensors, before, road, sizes, params, state, out):\n"
+        "    step(step_, dt, *views(sensors, before, road, sizes, params, state, out))\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    fresh = importlib.import_module("fresh_family_for_the_test")
+
+    def family() -> LawFamily:
+        return LawFamily(name="fresh", approaches=("fresh",), step=fresh.step, entry=fresh.entry, arrays=len, parse=len)
+
+    progress.configure(quiet=False)
+    capsys.readouterr()
+    first = family()
+    assert first.address == first.address != 0  # compiled once, then kept
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0].startswith("compiling the fresh law for this machine") and len(lines) == 2
+    assert lines[1].startswith("compiled the fresh law in ") and lines[1].endswith(" s")
+    assert family().address != 0 and capsys.readouterr().err == ""  # from numba's cache now: nothing said

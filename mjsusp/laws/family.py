@@ -35,6 +35,8 @@ change to either loop and no new compilation of them, and the loops stay cached.
 from __future__ import annotations
 
 import functools
+import os
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -42,7 +44,10 @@ from typing import Any
 import numpy as np
 from llvmlite import ir
 from numba import carray, cfunc, njit, types
+from numba.core.caching import FunctionCache
 from numba.extending import intrinsic
+
+from mjsusp.core.progress import log
 
 #: The compiled law's signature: step (int), dt (s), sensors, before (the sensor readings now and at the last
 #: step), road (points × ``ROAD_WIDTH``), params, state, out (``OUT_WIDTH``). Every array C-contiguous.
@@ -206,13 +211,29 @@ class LawFamily:
 
     @functools.cached_property
     def address(self) -> int:
-        """The address of the family's compiled entry point (compiled, or loaded from numba's cache, on first use)."""
-        compiled = self.entry if hasattr(self.entry, "address") else cfunc(LAW_ENTRY, cache=True)(self.entry)
+        """The address of the family's compiled entry point (compiled, or loaded from numba's cache, on first use;
+        a compilation, once after an install, says so and how long it took)."""
+        if hasattr(self.entry, "address"):
+            return int(self.entry.address)
+        fresh = uncached(FunctionCache(self.entry))
+        if fresh:
+            log(f"compiling the {self.name} law for this machine (once after an install; numba keeps it in its cache)")
+        started = time.perf_counter()
+        compiled = cfunc(LAW_ENTRY, cache=True)(self.entry)
+        if fresh:
+            log(f"compiled the {self.name} law in {time.perf_counter() - started:.1f} s")
         return int(compiled.address)
 
     def __getstate__(self) -> dict[str, Any]:
         """The family without its address, which means nothing in another process (it compiles its own there)."""
         return {name: value for name, value in vars(self).items() if name != "address"}
+
+
+def uncached(cache: Any) -> bool:
+    """Whether numba's ``cache`` (a dispatcher's ``_cache`` or a :class:`numba.core.caching.FunctionCache`) has no
+    index file on disk: the function's first use compiles it."""
+    index = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
+    return index is None or not os.path.exists(index)
 
 
 def stacked(arrays: list[LawArrays]) -> tuple[np.ndarray, np.ndarray]:

@@ -19,13 +19,13 @@ semi-active law's damper coefficient of every step goes beside its snapshot (``C
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Sequence
 
 import mujoco
 import numpy as np
 
+from mjsusp.laws.family import uncached
 from mjsusp.model import driving
 from mjsusp.model.driving import DriveCommand
 from mjsusp.model.mjcf import hub_rest_height
@@ -190,10 +190,7 @@ class _Progress:
 def _needs_compiling(loop) -> bool:
     """Whether the compiled ``loop`` (a numba dispatcher with ``cache=True``) is neither in this process nor in
     numba's cache: its first call compiles it."""
-    if loop.overloads:
-        return False
-    index = getattr(getattr(getattr(loop, "_cache", None), "_cache_file", None), "_index_path", None)
-    return index is None or not os.path.exists(index)
+    return not loop.overloads and uncached(getattr(loop, "_cache", None))
 
 
 def _progress(nstep: int, progress: bool | None):
