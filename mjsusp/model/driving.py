@@ -58,7 +58,8 @@ on the velocity it acts on (MuJoCo's semi-implicit step then balances kinetic en
 ledger lists engine work, actuator work, the losses of drag, rolling, slip (the implicit slip force's work on
 the slip velocity), suspension and tire dampers, and the change of MuJoCo's kinetic + gravity +
 suspension-spring energy, of the tire springs' ½·F_s²/kt and of the bushings' ½·k_b·excess²; its residual is
-reported as a fraction of the energy dissipated. docs/design.md (section 9.2) writes the balance and every term.
+reported as a fraction of the run's largest energy flow (at least 1 J). docs/design.md (section 9.2) writes the
+balance and every term.
 """
 
 from __future__ import annotations

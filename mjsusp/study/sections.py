@@ -271,7 +271,7 @@ def speed_drop_section(table: list[dict[str, Any]], duration: float, out: Path) 
         "road, held; *cruise*: the PD cruise control holds 20 m/s and the engine pays for the road. Speed drop = "
         "end speed on the flat road − on the rough road (same drive). Energies per km of road; the actuators' "
         "positive work is counted as drawn from the engine with nothing regenerated. The balance residual is "
-        "the energy ledger's, as a fraction of the energy dissipated. "
+        "the energy ledger's, as a fraction of the run's largest energy flow (at least 1 J). "
         + _supply_note()
         + " *Engine + supply* counts it in place of the positive work.",
         "",
