@@ -19,8 +19,10 @@ from mjsusp.sim.output import versions
 HEAVY = ("control", "matplotlib", "dm_control", "scipy.signal")
 
 
-#: The law families whose compiled entry point a process loaded (mjsusp.laws.family.LawFamily.address, cached)
-COMPILED = "sorted(f.name for f in __import__('mjsusp.laws.registry').laws.registry.FAMILIES if 'address' in vars(f))"
+#: The law families whose compiled entry point a process loaded (mjsusp.laws.family.LawFamily.compiled_entry)
+COMPILED = (
+    "sorted(f.name for f in __import__('mjsusp.laws.registry').laws.registry.FAMILIES if 'compiled_entry' in vars(f))"
+)
 
 
 def _probe(controller: str, mode: str, out, families: list | None = None) -> tuple[int, list[str]]:

@@ -17,6 +17,7 @@ from numba import njit
 
 from mjsusp.laws.family import OUT_WIDTH, ROAD_HEIGHT_F, ROAD_SLOPE_F, ROAD_WIDTH, LawArrays, apply_law, stacked
 from mjsusp.laws.registry import entries, family_for, index_of
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
 from mjsusp.model.force_laws import road_point
 
 #: The grid of a truck's sensed road: its first point's x (m), 1 / its spacing (1/m) and its last segment's index.

@@ -24,12 +24,12 @@ A law family (:class:`LawFamily`, one module of :mod:`mjsusp.laws` each: :mod:`~
 * what the run's summary says of its state at the end (``end_summary``).
 
 The engine knows no family by name. Each family's step has a C entry point (``entry``: three lines of the
-signature :data:`LAW_ENTRY`, :func:`views` giving the step its arrays, which :attr:`LawFamily.address` compiles as a
-numba ``cfunc`` the first time a run takes the family, so that a run loads only its own family's code), and the
-loops call each truck's family through the entry's address (:func:`apply_law`; :func:`mjsusp.laws.registry.entries`
-lists them), as they
-call MuJoCo's step (:mod:`mjsusp.sim.native`): the addresses are data, not code, so that a new family needs no
-change to either loop and no new compilation of them, and the loops stay cached.
+signature :data:`LAW_ENTRY`, :func:`views` giving the step its arrays, which :attr:`LawFamily.compiled_entry`
+compiles as a numba ``cfunc`` the first time a run takes the family, so that a run loads only its own family's
+code), and the loops call each truck's family through the entry's address (:func:`apply_law`;
+:func:`mjsusp.laws.registry.entries` lists them), as they call MuJoCo's step (:mod:`mjsusp.sim.native`): the
+addresses are data, not code, so that a new family needs no change to either loop and no new compilation of them,
+and the loops stay cached.
 """
 
 from __future__ import annotations
@@ -48,6 +48,7 @@ from numba.core.caching import FunctionCache
 from numba.extending import intrinsic
 
 from mjsusp.core.progress import log
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
 
 #: The compiled law's signature: step (int), dt (s), sensors, before (the sensor readings now and at the last
 #: step), road (points × ``ROAD_WIDTH``), params, state, out (``OUT_WIDTH``). Every array C-contiguous.
@@ -210,11 +211,11 @@ class LawFamily:
     variable_damping: bool = False
 
     @functools.cached_property
-    def address(self) -> int:
-        """The address of the family's compiled entry point (compiled, or loaded from numba's cache, on first use;
-        a compilation, once after an install, says so and how long it took)."""
+    def compiled_entry(self) -> Any:
+        """The family's entry point as a numba ``cfunc`` (compiled, or loaded from numba's cache, on first use; a
+        compilation, once after an install, says so and how long it took). Kept: its code lives as long as it."""
         if hasattr(self.entry, "address"):
-            return int(self.entry.address)
+            return self.entry
         fresh = uncached(FunctionCache(self.entry))
         if fresh:
             log(f"compiling the {self.name} law for this machine (once after an install; numba keeps it in its cache)")
@@ -222,11 +223,16 @@ class LawFamily:
         compiled = cfunc(LAW_ENTRY, cache=True)(self.entry)
         if fresh:
             log(f"compiled the {self.name} law in {time.perf_counter() - started:.1f} s")
-        return int(compiled.address)
+        return compiled
+
+    @property
+    def address(self) -> int:
+        """The address of :attr:`compiled_entry`, what the loops call."""
+        return int(self.compiled_entry.address)
 
     def __getstate__(self) -> dict[str, Any]:
-        """The family without its address, which means nothing in another process (it compiles its own there)."""
-        return {name: value for name, value in vars(self).items() if name != "address"}
+        """The family without its compiled entry point, which is this process's alone (another compiles its own)."""
+        return {name: value for name, value in vars(self).items() if name != "compiled_entry"}
 
 
 def uncached(cache: Any) -> bool:

@@ -71,6 +71,7 @@ from mjsusp.laws.family import (
     power_limited_force,
     views,
 )
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
 from mjsusp.model.mjcf import TruckModel, hub_rest_height
 
 #: params, a header and then the matrices: the number of sensor columns the law reads, the hubs' rest height (m),

@@ -57,6 +57,7 @@ from mjsusp.laws.family import (
     views,
 )
 from mjsusp.laws.qp import WORK_TIME, limit_iterations, residual, solve, solver_address, work_size
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
 from mjsusp.model.mjcf import TruckModel, hub_rest_height
 
 #: params' header: the plan's sizes, the physics steps a plan is held, the hubs' rest height (m), the power limits

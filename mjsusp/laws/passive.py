@@ -9,6 +9,7 @@ from numba import njit
 from mjsusp.laws.controller import FeedbackLaw
 from mjsusp.laws.design_file import FEEDBACK_FILE_KEYS, feedback_design
 from mjsusp.laws.family import LawArrays, LawFamily, passive_damper, views
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
 from mjsusp.model.mjcf import TruckModel
 
 #: params: each damper's k_now, k_before (N s/m: −1.5·b, 0.5·b), the sensordata column of its suspension's

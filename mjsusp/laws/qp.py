@@ -35,6 +35,8 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
+
 #: DAQP's exit flags (docs.daqp "Parameters": 2 soft-optimal, 1 optimal, -1 infeasible, -2 cycling, -3 unbounded,
 #: -4 iteration limit, -5 non-convex, -6 initial working set overdetermined, -7 time limit, -8 unsupported). A
 #: positive flag is a solution; any other leaves ``z`` undefined.

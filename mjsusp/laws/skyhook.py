@@ -52,6 +52,7 @@ from numba import njit
 from mjsusp.core.errors import InputError, shown
 from mjsusp.laws.design_file import FEEDBACK_KEYS, MAX_DAMPING, ControllerDesign, check_entry
 from mjsusp.laws.family import DAMPING_COLUMNS, LawArrays, LawFamily, centred, views
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
 
 #: The keys of a design file's ``[skyhook]`` table: each a list [front, rear], N·s/m.
 SKYHOOK_KEYS = ("c_sky", "b_min", "b_max")

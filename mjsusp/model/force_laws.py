@@ -14,6 +14,8 @@ import math
 import numpy as np
 from numba import njit
 
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
+
 RPM = 30.0 / math.pi  # rpm per rad/s
 
 

@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike
 from mjsusp import __version__
 from mjsusp.core.cache import entry_key, keep_entry, read_entry
 from mjsusp.core.errors import InputError
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
 
 #: Sampling rate below which the Wk filter leaves out its 100 Hz band-limiting low-pass, Hz.
 WK_LOWPASS_MIN_RATE = 250.0

@@ -22,6 +22,7 @@ from numba import njit
 
 from mjsusp.laws.batch import LawBatch, front_wheel_start, truck_law
 from mjsusp.laws.controller import OFFSET_TIRE
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
 
 
 class Laws:

@@ -39,7 +39,7 @@ import numpy as np
 from numba import njit
 
 from mjsusp.laws.batch import one_truck, truck_law
-from mjsusp.model import driving, force_laws
+from mjsusp.model import driving, force_laws, numba_cache  # noqa: F401 (numba_cache: the stamp, before any decorator)
 
 # ------------------------------------------------------------------------------------------------ layouts
 

@@ -24,6 +24,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from numba import njit
 
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
 from mjsusp.sim import kernel
 from mjsusp.sim.constant_kernel import record, record_and_command
 from mjsusp.sim.native import (

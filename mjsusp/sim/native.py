@@ -30,6 +30,8 @@ from llvmlite import ir
 from numba import carray, njit, types
 from numba.extending import intrinsic
 
+from mjsusp.model import numba_cache  # noqa: F401 (the package's cache stamp, before any decorator)
+
 #: the MjData arrays the loops read or write, in the order of :class:`DataFields`' columns
 FIELDS = (
     "qpos", "qvel", "qacc", "ctrl", "qfrc_applied", "xfrc_applied", "sensordata", "energy", "M", "actuator_force",
