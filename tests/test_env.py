@@ -309,3 +309,18 @@ def test_options_take_numpy_numbers_as_the_python_numbers_they_are():
                                  ("tire_liftoff", 1, "tire_liftoff must be true or false, got 1")):  # fmt: skip
         with pytest.raises(InputError, match=f"^{named}$"):
             truck_env.load("ride_quality", **{option: value})
+
+
+def test_the_environment_drives_the_road_as_a_run_s_wheels_envelop_it():
+    """A 0.3 m deep, 0.5 m long pothole in a Road: the environment's truck meets it as a run's does, bridged by the
+    wheel (docs/design.md, section 10.17), not as the profile has it."""
+    from mjsusp.model.road import Road
+    from mjsusp.sim.prepare import tire_road
+
+    x = 0.05 * np.arange(int(400.0 / 0.05) + 1)
+    road = Road("pothole", np.where((x > 100.0) & (x < 100.5), -0.3, 0.0))
+    environment = truck_env.load("ride_quality", road=road, episode_length=5.0)
+    truck = environment.physics.truck_model.truck
+    seen = tire_road(truck, road)
+    assert seen is not road and seen.z.min() > -0.05  # the envelope bridges the hole
+    np.testing.assert_allclose(environment.physics.truck_model.road_z, seen.z, rtol=0, atol=1e-8)  # float32 field

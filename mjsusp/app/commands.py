@@ -184,16 +184,19 @@ def _check_writable_dir(path: str) -> None:
 
 
 def mjcf(args: argparse.Namespace) -> int:
-    """``mjsusp mjcf``: a self-contained MJCF model of the loaded truck on its road, in ``--out``."""
+    """``mjsusp mjcf``: a self-contained MJCF model of the loaded truck on its road (as a run's tires see it:
+    enveloped where the wheels cannot follow it, docs/design.md section 10.17), in ``--out``."""
     from mjsusp.core.files import output_file, write_atomically
     from mjsusp.model.mjcf import exported_spec, to_xml
+    from mjsusp.sim.prepare import tire_road
 
     spec = run_spec(args)
     spec.check()
     truck = spec.vehicle.loaded(spec.cargo)
     out = output_file(args.out, "--out")  # absent or a regular file: never a folder or a device (/dev/null)
     _check_writable_dir(str(out.parent))
-    model_spec = exported_spec(truck, spec.make_road(), spec.mode, spec.design().force_limit, spec.dt)
+    road = tire_road(truck, spec.make_road())  # the road as a run's tires see it (enveloped where they must)
+    model_spec = exported_spec(truck, road, spec.mode, spec.design().force_limit, spec.dt)
     write_atomically(out, to_xml(model_spec))
     print(f"wrote {out} (open it with: python -m mujoco.viewer --mjcf={out})")
     return 0

@@ -105,6 +105,7 @@ from mjsusp.laws.controller import half_car_state
 from mjsusp.model.mjcf import ACTUATOR_FORCE_LIMIT, TruckModel
 from mjsusp.model.road import Road, make_road
 from mjsusp.model.vehicle import LoadedTruck, Vehicle, load_vehicle
+from mjsusp.sim.prepare import tire_road
 from mjsusp.sim.rollout import MAX_DT, MAX_SPEED, MAX_STEPS, MIN_DT, ROAD_MARGIN
 from mjsusp.sim.spec import brief, described, plain_number
 
@@ -580,7 +581,7 @@ def load(task_name: str, seed: int | None = None, **kwargs: Any) -> control.Envi
     seed = None if seed is None else int(seed)
     options = EnvOptions.from_kwargs(kwargs)
     truck = options.make_vehicle().loaded(options.cargo)
-    road = options.make_road(truck.wheelbase, seed)
+    road = tire_road(truck, options.make_road(truck.wheelbase, seed))  # as a run's tires see it
     physics = TruckPhysics.build(
         truck, road, timestep=options.physics_timestep, force_limit=FORCE_LIMIT, tire_liftoff=options.tire_liftoff
     )
