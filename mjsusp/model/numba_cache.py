@@ -48,8 +48,13 @@ def source_stamp() -> tuple:
 
 def watches(path: str) -> bool:
     """Whether the source file ``path`` is one of the watched modules."""
-    source = Path(path).resolve()
-    return any(source.is_relative_to(folder) for folder in WATCHED)
+    return _watches(path, tuple(WATCHED))
+
+
+@functools.lru_cache(maxsize=256)
+def _watches(path: str, folders: tuple[Path, ...]) -> bool:
+    source = Path(path).resolve()  # once a file: every decorator of a module asks
+    return any(source.is_relative_to(folder) for folder in folders)
 
 
 class _WatchedStamp:
