@@ -21,7 +21,7 @@ HEAVY = ("control", "matplotlib", "dm_control", "scipy.signal")
 
 #: The law families whose compiled entry point a process loaded (mjsusp.laws.family.LawFamily.compiled_entry)
 COMPILED = (
-    "sorted(f.name for f in __import__('mjsusp.laws.registry').laws.registry.FAMILIES if 'compiled_entry' in vars(f))"
+    "sorted(f.name for f in __import__('mjsusp.laws.registry').laws.registry.FAMILIES if '_compiled_entry' in vars(f))"
 )
 
 

@@ -145,7 +145,7 @@ def test_the_registry_holds_each_shipped_family_once_and_refuses_a_taken_approac
     others = [some[i] for i, f in enumerate(registry.FAMILIES) if f not in (registry.FAMILIES[0], BANG_BANG)]
     assert len(others) >= 3 and not any(others)
     copy = pickle.loads(pickle.dumps(registry.FAMILIES[0]))  # an address is this process's alone: not carried
-    assert "compiled_entry" in vars(registry.FAMILIES[0]) and "compiled_entry" not in vars(copy)
+    assert "_compiled_entry" in vars(registry.FAMILIES[0]) and "_compiled_entry" not in vars(copy)
     assert copy.name == "passive"
 
 

@@ -34,8 +34,8 @@ and the loops stay cached.
 
 from __future__ import annotations
 
-import functools
 import os
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -210,12 +210,19 @@ class LawFamily:
     columns: tuple[str, ...] = ()
     variable_damping: bool = False
 
-    @functools.cached_property
+    @property
     def compiled_entry(self) -> Any:
-        """The family's entry point as a numba ``cfunc`` (compiled, or loaded from numba's cache, on first use; a
-        compilation, once after an install, says so and how long it took). Kept: its code lives as long as it."""
-        if hasattr(self.entry, "address"):
-            return self.entry
+        """The family's entry point as a numba ``cfunc`` (compiled, or loaded from numba's cache, on first use, once
+        whichever thread asks; a compilation, once after an install, says so and how long it took). Kept with the
+        family (``_compiled_entry``): its code lives as long as the cfunc."""
+        with _COMPILING:
+            compiled = vars(self).get("_compiled_entry")
+            if compiled is None:
+                compiled = self.entry if hasattr(self.entry, "address") else self._compile()
+                object.__setattr__(self, "_compiled_entry", compiled)  # frozen: set once, here
+        return compiled
+
+    def _compile(self) -> Any:
         fresh = uncached(FunctionCache(self.entry))
         if fresh:
             log(f"compiling the {self.name} law for this machine (once after an install; numba keeps it in its cache)")
@@ -232,7 +239,10 @@ class LawFamily:
 
     def __getstate__(self) -> dict[str, Any]:
         """The family without its compiled entry point, which is this process's alone (another compiles its own)."""
-        return {name: value for name, value in vars(self).items() if name != "compiled_entry"}
+        return {name: value for name, value in vars(self).items() if name != "_compiled_entry"}
+
+
+_COMPILING = threading.RLock()  # one compilation of a family's entry point at a time
 
 
 def uncached(cache: Any) -> bool:
