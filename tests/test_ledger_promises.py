@@ -145,3 +145,19 @@ def test_the_complex_model_s_ledger_is_held_to_its_own_bound():
     coarse = energy(1e-3)
     assert RESIDUAL_BOUND < abs(coarse["balance_residual"]) < DRIVING_RESIDUAL_BOUND and coarse["ledger_holds"]
     assert abs(energy(5e-4)["balance_residual"]) < abs(coarse["balance_residual"])
+
+
+def test_the_step_error_script_compares_a_design_with_passive_at_three_steps():
+    """``scripts/step_error.py`` (README's achievable paragraph): each step a row; the design's cost against passive
+    converges with the step (road_holding_half_levelled, ISO C, 18 000 kg, 3 s: within 5 % of each other), each
+    figure the difference of the two runs' own per-km figures."""
+    path = Path(__file__).resolve().parents[1] / "scripts" / "step_error.py"
+    spec = importlib.util.spec_from_file_location("step_error", path)
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    table = script.rows("road_holding_half_levelled", 18000.0, "iso-C", 3.0, 0)
+    assert [row["dt"] for row in table] == list(script.STEPS)
+    costs = [row["vs_passive"] for row in table]
+    assert min(costs) > 0.0 and max(costs) - min(costs) < 0.05 * max(costs)
+    assert all(abs(row[k]) < DRIVING_RESIDUAL_BOUND for row in table for k in ("residual_passive", "residual_design"))
+    assert all(row["vs_passive_regenerative"] != row["vs_passive"] for row in table)
