@@ -331,3 +331,18 @@ def test_the_section_is_an_experiment_of_its_own_and_of_reproduce():
     assert STUDIES["achievable"].in_report
     args = build_parser().parse_args(["experiment", "achievable", "--quick", "--out", "study"])
     assert (args.name, args.quick) == ("achievable", True)
+
+
+def test_a_complex_model_cost_within_the_step_s_error_of_passive_is_called_a_tie():
+    """The full search's 18 000 kg design, +0.8 kJ/km against a regenerative passive truck at 1 ms, −0.1 at 0.25 ms
+    (scripts/step_error.py): the report names it a tie; one 20 kJ/km off is not."""
+    from mjsusp.study.achievable_report import STEP_ERROR_KJ_KM, _tied
+
+    rows = [
+        {"design": "quarter_levelled_002", "cargo": 18000.0, "road": "iso-C", "vs_passive_regenerative_J_per_m": 0.78},
+        {"design": "quarter_levelled_008", "cargo": 9000.0, "road": "iso-C", "vs_passive_regenerative_J_per_m": 20.3},
+    ]
+    text = _tied(rows, "vs_passive_regenerative_J_per_m")
+    assert text.startswith(f"; within the time step's error of passive (±{STEP_ERROR_KJ_KM:g} kJ/km at 1 ms), a tie")
+    assert "quarter_levelled_002" in text and "quarter_levelled_008" not in text
+    assert _tied(rows[1:], "vs_passive_regenerative_J_per_m") == ""

@@ -162,6 +162,21 @@ def _cheaper(active: Sequence[dict[str, Any]], key: str, name: str, amount) -> s
     return text
 
 
+#: kJ/km: the time step's error in a complex-model design's cost against passive at 1 ms, about 1 kJ/km (the full
+#: search's 18 000 kg mild design on ISO C, against a regenerative passive truck: +0.8 kJ/km at 1 ms, −0.3 and −0.1
+#: at 0.5 and 0.25 ms; ``scripts/step_error.py``), doubled: a difference within it is a tie at this step.
+STEP_ERROR_KJ_KM = 2.0
+
+
+def _tied(active: Sequence[dict[str, Any]], key: str) -> str:
+    """ "; within the time step's error of passive: …" for the designs whose ``key`` (J/m = kJ/km) is that close."""
+    tied = [r for r in active if abs(r[key]) < STEP_ERROR_KJ_KM]
+    if not tied:
+        return ""
+    names = ", ".join(f"{r['design']} ({_where(r['cargo'], r['road'])})" for r in tied)
+    return f"; within the time step's error of passive (±{STEP_ERROR_KJ_KM:g} kJ/km at 1 ms), a tie: {names}"
+
+
 def _constant_lines(table: Sequence[dict[str, Any]]) -> list[str]:
     from mjsusp.study.tables import markdown_table
 
@@ -220,9 +235,10 @@ def _complex_lines(table: Sequence[dict[str, Any]]) -> list[str]:
     lines = [
         markdown_table(shown, keys=("design",)),
         "",
-        f"* With the engine paying, per km, {_cheaper(active, 'vs_passive_J_per_m', 'design', per_km)}.",
+        f"* With the engine paying, per km, {_cheaper(active, 'vs_passive_J_per_m', 'design', per_km)}"
+        f"{_tied(active, 'vs_passive_J_per_m')}.",
         "* Were both trucks' dampers regenerative too (as at constant speed: engine + supply − recoverable, "
-        f"against passive's engine − recoverable), {regenerative}.",
+        f"against passive's engine − recoverable), {regenerative}{_tied(active, 'vs_passive_regenerative_J_per_m')}.",
     ]
     if rows:
         comfort = max(abs(r["comfort"] / r["search_comfort"] - 1) for r in rows)
