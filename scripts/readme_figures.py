@@ -15,6 +15,8 @@ The commands, in order (each one's wall time in ``FIGURES.md``, the machine stat
   passive (README's design table);
 * ``python scripts/levelled_deflection.py DIR/levelled_deflection.png``: the levelled design's deflection
   along the custom road (README's levelled section);
+* ``python scripts/step_error.py --search DIR/search``: the search's design closest to passive's cost, at three
+  steps (``DIR/step_error.txt``; README's achievable paragraph);
 * ``python -m pytest -q tests/test_driving.py tests/test_levelled.py``: the complex model's and the levelled
   designs' figures README quotes from the runs those tests make, each held to its quoted precision there
   (``DIR/held_by_tests.txt``).
@@ -44,6 +46,7 @@ def commands(out: Path, quick: bool) -> list[tuple[str, list[str], Path | None]]
     bench = [sys.executable, str(Path(__file__).with_name("bench.py"))]
     script = [sys.executable, str(Path(__file__).with_name("skyhook_comfort.py"))]
     deflection = [sys.executable, str(Path(__file__).with_name("levelled_deflection.py"))]
+    step_error = [sys.executable, str(Path(__file__).with_name("step_error.py")), "--search", str(out / "search")]
     held = Path(__file__).resolve().parents[1] / "tests"
     tests = [str(held / name) for name in ("test_driving.py", "test_levelled.py")]
     return [
@@ -55,6 +58,7 @@ def commands(out: Path, quick: bool) -> list[tuple[str, list[str], Path | None]]
         ("the speed", [*bench, *(["--startup"] if quick else ["--short", "--repeat", "3"])], out / "bench.txt"),
         ("skyhook against passive", [*script, "--out", str(out / "skyhook")], None),
         ("the levelled deflection", [*deflection, str(out / "levelled_deflection.png")], None),
+        ("the step's error at break-even", step_error, out / "step_error.txt"),
         ("the figures the tests hold", [sys.executable, "-m", "pytest", "-q", *tests], out / "held_by_tests.txt"),
     ]
 
@@ -94,7 +98,8 @@ def main() -> int:
         "preview buys is 3i, its rows in `study/preview/preview.csv`), the design search in `search/pareto.md` and "
         "`search/achievable.md`, MPC in `mpc/mpc.md` and `mpc/mpc/mpc.csv`, the agreement with the linear model in "
         "`validation/`, the speed table in `bench.txt`, the skyhook design's in `skyhook/skyhook.md`, the levelled "
-        "deflection in `levelled_deflection.png`, and the complex model's and the levelled designs' (held to "
+        "deflection in `levelled_deflection.png`, the break-even at three steps in `step_error.txt`, and the "
+        "complex model's and the levelled designs' (held to "
         "README's precision by their tests) in `held_by_tests.txt`.",
     ]
     (args.out / "FIGURES.md").write_text("\n".join(lines) + "\n")

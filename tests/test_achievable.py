@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import csv
+import importlib.util
 import math
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -346,3 +349,23 @@ def test_a_complex_model_cost_within_the_step_s_error_of_passive_is_called_a_tie
     assert text.startswith(f"; within the time step's error of passive (±{STEP_ERROR_KJ_KM:g} kJ/km at 1 ms), a tie")
     assert "quarter_levelled_002" in text and "quarter_levelled_008" not in text
     assert _tied(rows[1:], "vs_passive_regenerative_J_per_m") == ""
+
+
+def test_the_step_error_script_reruns_the_search_s_design_closest_to_passive(tiny):
+    """``scripts/step_error.py --search DIR`` (README's break-even within the step's error): of the chosen designs
+    in the complex model, the one whose regenerative cost is nearest passive's, run at the search's settings; at
+    1 ms its figure is the study's own (the same runs)."""
+    out, _ = tiny
+    path = Path(__file__).resolve().parents[1] / "scripts" / "step_error.py"
+    spec = importlib.util.spec_from_file_location("step_error", path)
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    row = script.closest_to_passive(out)
+    with open(out / "achievable" / "complex_model.csv", encoding="utf-8", newline="") as stream:
+        chosen = [r for r in csv.DictReader(stream) if r["design"] != "passive" and r["diverged"] == "False"]
+    study = {(r["design"], float(r["cargo"]), r["road"]): float(r["vs_passive_regenerative_J_per_m"]) for r in chosen}
+    key = (row["design"], row["cargo"], row["road"])
+    assert key == min(study, key=lambda k: abs(study[k]))
+    table = script.rows(row["ran"], row["cargo"], row["road"], row["duration"], row["seed"], row["speed"])
+    assert table[0]["dt"] == 1e-3
+    assert table[0]["vs_passive_regenerative"] == pytest.approx(study[key], rel=1e-9, abs=1e-9)

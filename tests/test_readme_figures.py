@@ -27,9 +27,10 @@ def test_it_runs_every_command_readme_quotes_into_one_folder(tmp_path):
         for _, command, _ in full
     ]
     assert names == ["reproduce", "experiment", "experiment", "experiment", "validate", "bench.py",
-                     "skyhook_comfort.py", "levelled_deflection.py", "pytest"]  # fmt: skip
-    assert all(Path(c[1]).is_file() for _, c, _ in full[5:8])  # the scripts are there
-    assert full[8][2] == tmp_path / "held_by_tests.txt" and all(Path(p).is_file() for p in full[8][1][-2:])
+                     "skyhook_comfort.py", "levelled_deflection.py", "step_error.py", "pytest"]  # fmt: skip
+    assert all(Path(c[1]).is_file() for _, c, _ in full[5:9])  # the scripts are there
+    assert full[8][1][-2:] == ["--search", str(tmp_path / "search")] and full[8][2] == tmp_path / "step_error.txt"
+    assert full[9][2] == tmp_path / "held_by_tests.txt" and all(Path(p).is_file() for p in full[9][1][-2:])
     assert [c[1][5] for c in full[1:4]] == ["pareto", "achievable", "mpc"]
     assert all(str(tmp_path) in " ".join(c) for _, c, _ in full[:5]) and full[5][2] == tmp_path / "bench.txt"
     assert full[5][1][-3:] == ["--short", "--repeat", "3"] and full[0][1][0] == sys.executable
