@@ -19,17 +19,10 @@ from pathlib import Path
 from typing import Any
 
 from mjsusp.rollout import RunSpec, simulate_many
-from mjsusp.study.achievable import resolve_design
+from mjsusp.study.achievable import cost_per_metre, resolve_design
 from mjsusp.study.pareto_files import read_csv
 
 STEPS = (1e-3, 5e-4, 2.5e-4)  # s
-
-
-def per_km(summary: dict) -> tuple[float, float]:
-    """The engine's work plus the actuators' supply per km, and the same less the dampers' recoverable, kJ/km."""
-    energy, distance = summary["energy"], summary["driving"]["distance"]
-    total = energy["engine"] + energy["actuator_drawn"]
-    return total / distance, (total - energy["damper_recoverable"]) / distance
 
 
 def closest_to_passive(search: Path) -> dict[str, Any]:
@@ -55,7 +48,7 @@ def rows(design: Any, cargo: float, road: str, duration: float, seed: int, speed
         specs = [RunSpec(controller=name, cargo=cargo, road=road, speed=speed, duration=duration, mode="nonlinear",
                          seed=seed, dt=dt) for name in ("passive", design)]  # fmt: skip
         passive, active = (result.summary for result in simulate_many(specs, progress=False))
-        (plain_p, regenerative_p), (plain_a, regenerative_a) = per_km(passive), per_km(active)
+        (plain_p, regenerative_p), (plain_a, regenerative_a) = cost_per_metre(passive), cost_per_metre(active)
         out.append({
             "dt": dt,
             "vs_passive": plain_a - plain_p,

@@ -308,17 +308,22 @@ def _constant_figures(summary: dict[str, Any] | None, passive: dict[str, Any] | 
     }
 
 
+def cost_per_metre(summary: dict[str, Any]) -> tuple[float, float]:
+    """A complex-model run's cost, J/m (= kJ/km): the engine's work plus the actuators' supply, and the same less
+    what regenerative dampers would recover."""
+    energy, distance = summary["energy"], summary["driving"]["distance"]
+    total = (energy["engine"] + energy["actuator_drawn"]) / distance
+    return total, total - energy["damper_recoverable"] / distance
+
+
 def _complex_figures(
     summary: dict[str, Any] | None, passive: dict[str, Any] | None, row: dict[str, Any]
 ) -> dict[str, Any]:
     if summary is None or passive is None:
         return {"diverged": True}
     energy, distance = summary["energy"], summary["driving"]["distance"]
-    total = (energy["engine"] + energy["actuator_drawn"]) / distance
-    passive_distance = passive["driving"]["distance"]
-    passive_total = (passive["energy"]["engine"] + passive["energy"]["actuator_drawn"]) / passive_distance
-    regenerative = total - energy["damper_recoverable"] / distance
-    passive_regenerative = passive_total - passive["energy"]["damper_recoverable"] / passive_distance
+    total, regenerative = cost_per_metre(summary)
+    passive_total, passive_regenerative = cost_per_metre(passive)
     return {
         "diverged": False,
         "comfort": summary["comfort"],
