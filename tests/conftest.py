@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -16,6 +17,7 @@ from mjsusp.app.gl import choose_backend
 choose_backend()  # MUJOCO_GL for off-screen rendering (EGL, else OSMesa), before any test module imports mujoco
 
 DATA = Path(__file__).parent / "data"
+SCRIPTS = Path(__file__).parents[1] / "scripts"
 os.environ["MJSUSP_CACHE"] = tempfile.mkdtemp(prefix="mjsusp-cache-")  # the tests never touch the user's cache
 
 
@@ -92,3 +94,11 @@ def assert_quoted(*figures: tuple[float, str, str]) -> None:
     misses = [miss for miss in (quoted_miss(*figure) for figure in figures) if miss]
     if misses:
         raise AssertionError("; ".join(misses))
+
+
+def load_script(name: str):
+    """``scripts/<name>.py`` as a module (the scripts are no package)."""
+    spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import csv
-import importlib.util
 import math
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import load_script
 
 from mjsusp.laws.designs import load_design
 from mjsusp.model.vehicle import load_vehicle
@@ -356,10 +355,7 @@ def test_the_step_error_script_reruns_the_search_s_design_closest_to_passive(tin
     in the complex model, the one whose regenerative cost is nearest passive's, run at the search's settings; at
     1 ms its figure is the study's own (the same runs)."""
     out, _ = tiny
-    path = Path(__file__).resolve().parents[1] / "scripts" / "step_error.py"
-    spec = importlib.util.spec_from_file_location("step_error", path)
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+    script = load_script("step_error")
     row = script.closest_to_passive(out)
     with open(out / "achievable" / "complex_model.csv", encoding="utf-8", newline="") as stream:
         chosen = [r for r in csv.DictReader(stream) if r["design"] != "passive" and r["diverged"] == "False"]

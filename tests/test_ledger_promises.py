@@ -4,11 +4,9 @@ which promise broke."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import load_script
 
 from mjsusp.rollout import RunSpec, simulate
 from mjsusp.sim.ledger import DRIVING_RESIDUAL_BOUND, ENERGY_FLOOR, RESIDUAL_BOUND, checked, energy_scale
@@ -108,20 +106,12 @@ def test_simulate_warns_in_one_line_where_the_ledger_does_not_hold(cli, tmp_path
     assert flat.returncode == 0 and "ledger" not in flat.stderr
 
 
-def _ledger_script():
-    path = Path(__file__).resolve().parents[1] / "scripts" / "ledger_residuals.py"
-    spec = importlib.util.spec_from_file_location("ledger_residuals", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_the_residual_table_s_script_runs_every_feature_in_every_mode(tmp_path):
     """``scripts/ledger_residuals.py --quick`` (docs/design.md, section 9.4): a row per feature kind, ISO C-E and
     the pothole's three steps; every ``linear`` residual over a feature within 1e-4 (measured ≤ 2.4e-5 over 7 s) and
     on ISO C-E within the bound (1.7e-4 over 14 s: the last step's half-step term, bounded, on a smaller scale), the
     pothole's shrinking with the step."""
-    script = _ledger_script()
+    script = load_script("ledger_residuals")
     table = script.residuals(tmp_path, quick=True)
     assert list(table)[:5] == ["steps up", "steps down", "potholes", "bump", "ISO C-E"]
     for row in list(table)[:5]:
@@ -151,10 +141,7 @@ def test_the_step_error_script_compares_a_design_with_passive_at_three_steps():
     """``scripts/step_error.py`` (README's achievable paragraph): each step a row; the design's cost against passive
     converges with the step (road_holding_half_levelled, ISO C, 18 000 kg, 3 s: within 5 % of each other), each
     figure the difference of the two runs' own per-km figures."""
-    path = Path(__file__).resolve().parents[1] / "scripts" / "step_error.py"
-    spec = importlib.util.spec_from_file_location("step_error", path)
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+    script = load_script("step_error")
     table = script.rows("road_holding_half_levelled", 18000.0, "iso-C", 3.0, 0)
     assert [row["dt"] for row in table] == list(script.STEPS)
     costs = [row["vs_passive"] for row in table]

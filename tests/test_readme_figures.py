@@ -2,21 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 from pathlib import Path
 
 import mujoco
 import pytest
-
-SCRIPT = Path(__file__).parents[1] / "scripts" / "readme_figures.py"
+from conftest import load_script
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("readme_figures", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("readme_figures")
 
 
 def test_it_runs_every_command_readme_quotes_into_one_folder(tmp_path):
@@ -40,10 +35,7 @@ def test_it_runs_every_command_readme_quotes_into_one_folder(tmp_path):
 
 
 def _skyhook_script():
-    spec = importlib.util.spec_from_file_location("skyhook_comfort", SCRIPT.with_name("skyhook_comfort.py"))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("skyhook_comfort")
 
 
 def test_the_skyhook_figures_are_skyhooks_runs_against_passives(monkeypatch):
