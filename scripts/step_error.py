@@ -46,7 +46,7 @@ def rows(design: Any, cargo: float, road: str, duration: float, seed: int, speed
     out = []
     for dt in STEPS:
         specs = [RunSpec(controller=name, cargo=cargo, road=road, speed=speed, duration=duration, mode="nonlinear",
-                         seed=seed, dt=dt) for name in ("passive", design)]  # fmt: skip
+                         seed=seed, dt=dt, step_halvings=0) for name in ("passive", design)]  # fmt: skip
         passive, active = (result.summary for result in simulate_many(specs, progress=False))
         (plain_p, regenerative_p), (plain_a, regenerative_a) = cost_per_metre(passive), cost_per_metre(active)
         out.append({

@@ -281,6 +281,7 @@ OTHER_VALUES = {
     "initial_state": (0.01, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
     "engine_torque": 500.0,
     "engine_off_at": 2.0,
+    "step_halvings": 0,
 }
 
 
@@ -294,7 +295,7 @@ def test_every_field_of_a_run_changes_its_key():
 def test_runs_stored_before_the_engine_commands_keep_their_keys():
     """A run without engine commands keys as it did before they were keyed (old sweeps resume); so does a design
     without a semi-active rule, parameters of its own or road preview (its ``skyhook``, ``parameters`` and
-    ``preview`` fields enter a key only when set)."""
+    ``preview`` fields enter a key only when set), and a run of the default step halvings."""
     spec = RunSpec()
     old = {
         "controller": {

@@ -4,6 +4,8 @@ which promise broke."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from conftest import load_script
@@ -34,6 +36,7 @@ def test_an_active_run_s_residual_is_its_balance_error_over_the_largest_flow():
                               mode="limited")).summary["energy"]  # fmt: skip
     stored = energy["mechanical_end"] - energy["mechanical_start"]
     stored += energy["tire_spring_end"] - energy["tire_spring_start"]
+    stored += energy["half_step_end"] - energy["half_step_start"]
     supplied = energy["road_f"] + energy["road_r"] + energy["actuator_f"] + energy["actuator_r"]
     scale = max(energy["dissipated"], abs(supplied), abs(stored))
     assert energy["energy_scale"] == scale > 1000.0
@@ -53,23 +56,29 @@ def test_a_broken_promise_is_named():
     assert broken["ledger_violations"] == [
         "the energy balance does not close: residual 0.002 of 1000 J (bound 0.001); beyond the bound is most often the "
         "time step's own error over fast contact events (a tire lifting off or crossing a rough road's kinks), which a "
-        "smaller --dt shows"
+        "smaller step shows (--dt, --step-halvings)"
     ]
     assert not checked({**ledger, "slip_r": 1.0, "balance_residual": float("nan")}, ("slip_r",))["ledger_holds"]
+
+
+def pothole_road(folder) -> str:
+    """A road file flat but for a 0.3 m deep, 0.5 m long pothole at x = 300 m."""
+    x = np.arange(0.0, 800.0, 0.05)
+    z = np.where((x > 300.0) & (x < 300.5), -0.3, 0.0)
+    road = folder / "pothole.csv"
+    road.write_text("x,z\n" + "\n".join(f"{a:.2f},{b:.3f}" for a, b in zip(x, z)), encoding="utf-8")
+    return str(road)
 
 
 def test_a_pothole_the_tire_strikes_within_a_step_is_flagged_and_a_finer_step_closes_it(tmp_path):
     """A 0.3 m deep, 0.5 m long pothole (enveloped), empty, ``limited``: the tire lifts off into it and strikes its far
     edge within a step, and at 1 ms the step's own error leaves the balance open (measured -6.9e-3: 17 J of 2.4 kJ);
-    the summary says so rather than passing it off, and a finer step closes it (-6.6e-4 at 0.25 ms). The same road
-    in ``linear`` mode, with no lift-off, closes to rounding (measured 4e-7)."""
-    x = np.arange(0.0, 800.0, 0.05)
-    z = np.where((x > 300.0) & (x < 300.5), -0.3, 0.0)
-    road = tmp_path / "pothole.csv"
-    road.write_text("x,z\n" + "\n".join(f"{a:.2f},{b:.3f}" for a, b in zip(x, z)), encoding="utf-8")
+    the summary of a run held at its step says so rather than passing it off, and a finer step closes it (-6.6e-4 at
+    0.25 ms). The same road in ``linear`` mode, with no lift-off, closes to rounding (measured 4e-7)."""
+    road = pothole_road(tmp_path)
 
     def energy(mode: str, dt: float) -> dict:
-        spec = RunSpec(controller="passive", cargo=0.0, road=str(road), duration=17.0, mode=mode, dt=dt)
+        spec = RunSpec(controller="passive", cargo=0.0, road=road, duration=17.0, mode=mode, dt=dt, step_halvings=0)
         return simulate(spec, progress=False).summary["energy"]
 
     coarse = energy("limited", 1e-3)
@@ -92,15 +101,20 @@ def test_the_constant_speed_ledger_closes_on_a_rough_road(mode, controller):
 
 
 def test_simulate_warns_in_one_line_where_the_ledger_does_not_hold(cli, tmp_path):
-    x = np.arange(0.0, 800.0, 0.05)
-    road = tmp_path / "pothole.csv"
-    road.write_text("x,z\n" + "\n".join(f"{a:.2f},{-0.3 if 300.0 < a < 300.5 else 0.0:.3f}" for a in x),
-                    encoding="utf-8")  # fmt: skip
-    args = ["--cargo", "0", "--road", str(road), "--mode", "limited", "--duration", "17", "--out", str(tmp_path / "r")]
-    result = cli("simulate", "--controller", "passive", *args)
+    """Held at its step (``--step-halvings 0``), the pothole's run warns; by default it halves its step twice, says
+    so in one line and does not warn."""
+    args = ["--cargo", "0", "--road", pothole_road(tmp_path), "--mode", "limited", "--duration", "17"]
+    result = cli("simulate", "--controller", "passive", *args, "--step-halvings", "0", "--out", str(tmp_path / "r"))
     assert result.returncode == 0
     warned = [line for line in result.stderr.splitlines() if "energy ledger does not hold" in line]
     assert len(warned) == 1 and "residual" in warned[0]
+    halved = cli("simulate", "--controller", "passive", *args, "--out", str(tmp_path / "h"))
+    assert halved.returncode == 0 and "does not hold" not in halved.stderr
+    noted = [line for line in halved.stderr.splitlines() if "missed its bound" in line]
+    assert noted == [
+        "mjsusp: the energy ledger missed its bound at dt 0.001 s (residual -0.00695) and 0.0005 s (residual "
+        "-0.00319): the run is the one at 0.00025 s (residual -0.000662; --step-halvings 0 keeps --dt)"
+    ]
     flat = cli("simulate", "--controller", "passive", "--cargo", "0", "--road", "flat", "--duration", "1", "--mode",
                "limited", "--out", str(tmp_path / "flat"))  # fmt: skip
     assert flat.returncode == 0 and "ledger" not in flat.stderr
@@ -122,19 +136,17 @@ def test_the_residual_table_s_script_runs_every_feature_in_every_mode(tmp_path):
     assert text.count("\n") == 2 + len(table) and "| pothole 0.3 x 0.5 m, empty, 0.25 ms | – |" in text
 
 
-def test_the_complex_model_s_ledger_is_held_to_its_own_bound():
+def test_the_complex_model_s_ledger_misses_on_a_rough_road_at_1_ms_and_its_run_halves_its_step():
     """ride_quality_half on ISO C at 9 000 kg for 5 s: the complex model's tire crossing the road's vertices leaves
-    1.5e-3 at 1 ms (beyond the constant-speed ledger's 1e-3, within its own 5e-3), and 0.5 ms closes it further."""
-
-    def energy(dt: float) -> dict:
-        spec = RunSpec(
-            controller="ride_quality_half", cargo=9000.0, road="iso-C", duration=5.0, mode="nonlinear", dt=dt
-        )
-        return simulate(spec, progress=False).summary["energy"]
-
-    coarse = energy(1e-3)
-    assert RESIDUAL_BOUND < abs(coarse["balance_residual"]) < DRIVING_RESIDUAL_BOUND and coarse["ledger_holds"]
-    assert abs(energy(5e-4)["balance_residual"]) < abs(coarse["balance_residual"])
+    1.5e-3 at 1 ms (beyond the bound, 1e-3, as in every mode), flagged at that step; the run by default halves its
+    step once and closes (1.9e-4 at 0.5 ms)."""
+    spec = RunSpec(controller="ride_quality_half", cargo=9000.0, road="iso-C", duration=5.0, mode="nonlinear")
+    coarse = simulate(replace(spec, step_halvings=0), progress=False).summary["energy"]
+    assert DRIVING_RESIDUAL_BOUND == RESIDUAL_BOUND < abs(coarse["balance_residual"]) and not coarse["ledger_holds"]
+    halved = simulate(spec, progress=False).summary
+    assert halved["dt"] == 5e-4 and halved["step"]["halvings"] == 1 and halved["energy"]["ledger_holds"]
+    assert halved["step"]["missed"] == [{"dt": 1e-3, "balance_residual": coarse["balance_residual"]}]
+    assert abs(halved["energy"]["balance_residual"]) < abs(coarse["balance_residual"]) / 5
 
 
 def test_the_step_error_script_compares_a_design_with_passive_at_three_steps():
@@ -146,5 +158,6 @@ def test_the_step_error_script_compares_a_design_with_passive_at_three_steps():
     assert [row["dt"] for row in table] == list(script.STEPS)
     costs = [row["vs_passive"] for row in table]
     assert min(costs) > 0.0 and max(costs) - min(costs) < 0.05 * max(costs)
-    assert all(abs(row[k]) < DRIVING_RESIDUAL_BOUND for row in table for k in ("residual_passive", "residual_design"))
+    residuals = [max(abs(row["residual_passive"]), abs(row["residual_design"])) for row in table]
+    assert residuals[0] > RESIDUAL_BOUND > residuals[-1]  # each at its own step: 1.7e-3 at 1 ms, 2.3e-4 at 0.25 ms
     assert all(row["vs_passive_regenerative"] != row["vs_passive"] for row in table)

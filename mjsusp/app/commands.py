@@ -14,6 +14,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from mjsusp.core import defaults
 from mjsusp.core.errors import InputError, UsageError
 from mjsusp.model.vehicle import ActuatorParameters, load_vehicle
 
@@ -94,6 +95,7 @@ def run_spec(args: argparse.Namespace) -> RunSpec:
         log_rate=args.log_rate,
         engine_torque=args.engine_torque,
         engine_off_at=args.engine_off_at,
+        step_halvings=getattr(args, "step_halvings", defaults.STEP_HALVINGS),  # simulate's (mjcf and render: none)
     )
 
 
@@ -135,10 +137,22 @@ def simulate(args: argparse.Namespace) -> int:
                 "the bushings and force limits catch it",
                 file=sys.stderr,
             )
+    if result.summary["step"]["halvings"]:
+        print(f"mjsusp: {halving_note(result.summary)}", file=sys.stderr)
     for violation in energy.get("ledger_violations", ()):  # the ledger did not keep a promise (summary.json says)
         print(f"mjsusp: warning: the energy ledger does not hold: {violation}", file=sys.stderr)
     print(f"wrote {Path(args.out) / 'trace.csv'} and {Path(args.out) / 'summary.json'}")
     return 0
+
+
+def halving_note(summary: dict) -> str:
+    """What a run whose step was halved says of it (its summary's ``step``: :mod:`mjsusp.sim.step_halving`)."""
+    missed = summary["step"]["missed"]
+    coarse = [f"{row['dt']:g} s (residual {row['balance_residual']:.3g})" for row in missed]
+    return (
+        f"the energy ledger missed its bound at dt {' and '.join(coarse)}: the run is the one at {summary['dt']:g} s "
+        f"(residual {summary['energy']['balance_residual']:.3g}; --step-halvings 0 keeps --dt)"
+    )
 
 
 def _joules(value: float) -> str:
@@ -235,6 +249,7 @@ def sweep(args: argparse.Namespace) -> int:
         vehicle=load_vehicle(args.vehicle),
         dt=args.dt,
         log_rate=args.log_rate,
+        step_halvings=args.step_halvings,
     )
     check_specs(specs)  # every bad value named before anything runs
     _check_writable_dir(args.out)

@@ -53,6 +53,29 @@ def _seed(text: str) -> int:
     return value
 
 
+def _step_halvings(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= defaults.MAX_STEP_HALVINGS:
+        raise argparse.ArgumentTypeError(
+            f"step-halvings must be an integer from 0 to {defaults.MAX_STEP_HALVINGS}, got {text!r}"
+        )
+    return value
+
+
+def _add_step_halvings(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--step-halvings",
+        type=_step_halvings,
+        default=defaults.STEP_HALVINGS,
+        metavar="N",
+        help="where a run's energy ledger misses its bound (1e-3) at --dt, run it again at half the step, at most N "
+        f"times (default {defaults.STEP_HALVINGS}; 0: never; docs/design.md section 9.4)",
+    )
+
+
 def _shipped_names() -> list[str]:
     """The names of the designs in controllers/ (for the help text, which every command builds: no file read)."""
     from mjsusp.core.resources import controllers_dir
@@ -181,6 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     simulate = subcommands.add_parser("simulate", help="one rollout: DIR/trace.csv and DIR/summary.json")
     _add_run_arguments(simulate, controller_required=True)
+    _add_step_halvings(simulate)
     simulate.add_argument("--out", metavar="DIR", required=True)
     simulate.set_defaults(run=commands.simulate)
 
@@ -221,6 +245,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument(
         "--log-rate", type=_positive, default=defaults.LOG_RATE, help=f"Hz (default {defaults.LOG_RATE:g})"
     )
+    _add_step_halvings(sweep)
     _add_vehicle(sweep)
     sweep.add_argument(
         "--scheduler",

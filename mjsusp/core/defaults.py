@@ -32,6 +32,9 @@ VARIANT = "physical"
 MIN_DT = 1e-4  # s: a tenth of the default step; the stiffest mode (wheel hop, 16 Hz) needs nothing finer, and
 # below it every simulated second costs over 10 000 steps
 MAX_DT = 0.01  # s: the largest timestep accepted
+STEP_HALVINGS = 3  # times at most a run whose energy ledger misses its bound is run again at half its step
+# (mjsusp.sim.step_halving): 1 ms to 0.125 ms, where every lift-off and rough-road run measured closes within 2e-4
+MAX_STEP_HALVINGS = 10  # the most a spec may ask for (1 ms / 2**10 is below MIN_DT: halving stops there)
 MAX_STEPS = 5_000_000  # physics steps a run may take: 5000 s at 1 ms (28 times the thesis's 180 s runs); ~0.75 GB
 # of per-step arrays and 1 min (constant speed) to 2.5 min (the driving truck) of stepping
 MAX_TRACE_ROWS = 1_000_000  # rows of a trace: 10 000 s at 100 Hz; ~0.5 GB of rows, ~0.6 GB of trace.csv

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -73,12 +74,48 @@ def _acceleration_columns(model: mujoco.MjModel) -> np.ndarray:
     return np.repeat(model.sensor_needstage == mujoco.mjtStage.mjSTAGE_ACC, model.sensor_dim)
 
 
-def _mechanical_energy(model: mujoco.MjModel, data: mujoco.MjData) -> float:
+class Mechanical(NamedTuple):
+    """A constant-speed run's mechanical energy (MuJoCo's potential + kinetic) at its start and end, J, and its
+    half-step power there, W (:func:`_mechanical_energy`)."""
+
+    start: float
+    end: float
+    power_start: float
+    power_end: float
+
+
+def _mechanical_energy(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, float]:
     """MuJoCo's potential (gravity and joint springs) + kinetic energy of ``data`` now (its position and velocity
-    stages current), J: computed here, for the run's model leaves it off at every step."""
+    stages current), J: computed here, for the run's model leaves it off at every step; and its half-step power, W:
+
+        Π = −d(E_potential + 2·E_kinetic)/dt along qvel with the velocities held = F_conservative·v − vᵀ·Ṁ·v
+
+    (central differences of ``mj_energyPos`` and ``mj_energyVel`` at qpos ± qvel·``POWER_PROBE_TIME``, on a copy).
+    MuJoCo's semi-implicit Euler step keeps E + ½·dt·Π (with the tire springs' power added: the ledger's
+    :func:`mjsusp.sim.ledger.half_step_powers`), not E, to the step's order: its positions move on the new
+    velocity while its forces work at the step's middle (the conservative forces' term), and its mass matrix is
+    the step's start's while the configuration moves (the vᵀ·Ṁ·v term: the truck's pitch moves its axles and, with
+    cargo, its CG about the pitch axis; docs/design.md, section 9.1)."""
     mujoco.mj_energyPos(model, data)
     mujoco.mj_energyVel(model, data)
-    return float(data.energy.sum())
+    energy = float(data.energy.sum())
+    probe, shift = mujoco.MjData(model), POWER_PROBE_TIME
+    held = []  # E_potential + 2·E_kinetic at qpos ± shift·qvel, qvel held
+    for sign in (1.0, -1.0):
+        probe.qpos[:] = data.qpos
+        probe.qvel[:] = data.qvel
+        mujoco.mj_integratePos(model, probe.qpos, data.qvel, sign * shift)
+        mujoco.mj_fwdPosition(model, probe)
+        mujoco.mj_energyPos(model, probe)
+        mujoco.mj_energyVel(model, probe)
+        held.append(probe.energy[0] + 2.0 * probe.energy[1])
+    return energy, -(held[0] - held[1]) / (2.0 * shift)
+
+
+#: s: the time along the motion over which :func:`_mechanical_energy` differences the energies (gravity is linear
+#: and the springs quadratic in the slide joints, so the central difference is exact for them; the pitch hinge's
+#: trigonometry leaves O(shift²))
+POWER_PROBE_TIME = 1e-4
 
 
 class ConstantShare(Share):
@@ -139,19 +176,21 @@ class ConstantShare(Share):
         """What each run's law says of its state now (its family's ``end_summary``; None where it has none)."""
         return [self.laws.law_batch.end_summary(n) for n in range(len(self.runs))]
 
-    def energy_end(self) -> list[float]:
-        """Each run's mechanical energy (MuJoCo's potential + kinetic) now, J."""
+    def energy_end(self) -> list[tuple[float, float]]:
+        """Each run's mechanical energy (MuJoCo's potential + kinetic) now, J, and its conservative power, W
+        (:func:`_mechanical_energy`)."""
         f = self.fields
         return [_mechanical_energy(model, data) for model, data in zip(f.mj_models, f.mj_datas)]
 
 
 def run_steps(
     run: PreparedRun, recorders: Sequence[ChunkRecorder], progress: bool | None = None, law_ends: list | None = None
-) -> tuple[float, float]:
+) -> Mechanical:
     """Step one constant-speed run to its end, feeding every chunk to ``recorders``.
 
-    Returns the mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J; ``law_ends``, if
-    given, gets what the law says of its state at the end (:func:`run_batch`).
+    Returns the mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J, with the power of
+    its conservative forces there (:class:`Mechanical`); ``law_ends``, if given, gets what the law says of its state
+    at the end (:func:`run_batch`).
     """
     return run_batch([run], [tuple(recorders)], 1, progress, law_ends)[0]
 
@@ -208,14 +247,14 @@ def run_batch(
     nthread: int = 0,
     progress: bool | None = None,
     law_ends: list | None = None,
-) -> list[tuple[float, float]]:
+) -> list[Mechanical]:
     """Step constant-speed runs that share road, speed, duration, timestep and mode together, in lockstep on
     ``nthread`` threads (0: all CPUs), feeding each run's chunks to its ``recorders``. Each run's records are
     bit-identical to its run alone.
 
-    Returns each run's mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J.
-    ``law_ends``, if given, is extended with what each run's law says of its state at the end (its family's
-    ``end_summary``, None where it has none).
+    Returns each run's mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J, with the
+    power of its conservative forces there (:class:`Mechanical`). ``law_ends``, if given, is extended with what each
+    run's law says of its state at the end (its family's ``end_summary``, None where it has none).
     """
     with mujoco_warnings_collected():
         shares = [ConstantShare(runs[part], part.start, CHUNK_STEPS) for part in shares_of(len(runs), nthread)]
@@ -233,7 +272,11 @@ def run_batch(
         bar.close()
     if law_ends is not None:
         law_ends.extend(end for share in shares for end in share.law_ends())
-    return [pair for share in shares for pair in zip(share.energy_start, share.energy_end())]
+    return [
+        Mechanical(start[0], end[0], start[1], end[1])
+        for share in shares
+        for start, end in zip(share.energy_start, share.energy_end())
+    ]
 
 
 def run_recorded(

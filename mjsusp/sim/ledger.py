@@ -8,18 +8,25 @@ road at constant speed nothing is dissipated, ~1e-25 J, and a fraction of that m
     balance_residual = (ΔE_stored − (W_supplied − W_dissipated)) / max(W_dissipated, |W_supplied|, |ΔE_stored|, 1 J)
 
 :func:`checked` holds each ledger to its promises at the run's
-end: every loss ≥ 0 (to rounding, ``LOSS_TOLERANCE`` of the scale) and the residual within its bound
-(``RESIDUAL_BOUND`` at constant speed, ``DRIVING_RESIDUAL_BOUND`` in the complex model); the summary says whether it
-holds (``ledger_holds``) and, if not, why (``ledger_violations``).
+end: every loss ≥ 0 (to rounding, ``LOSS_TOLERANCE`` of the scale) and the residual within ``RESIDUAL_BOUND`` (1e-3,
+in every mode); the summary says whether it holds (``ledger_holds``) and, if not, why (``ledger_violations``). A run
+that misses is run again at half its step (:mod:`mjsusp.sim.step_halving`).
 
 Constant speed (``linear``, ``limited``: :class:`EnergyRecorder`, :func:`constant_speed_ledger`). Nothing acts
 along x; the road supplies energy from outside, the actuators from inside. With the tire force F = F_s + F_td
 (spring part F_s = F_static + kt·(z_r − z_u), clipped at 0 off the road in ``limited`` mode; damper part
 F_td = F − F_s) and d/dt(½·F_s²/kt) = F_s·(ż_r − ż_u), the road works on the tire spring by the trapezoid rule,
-½(F_s,k + F_s,k+1)·Δz_r (with the Euler step it closes a linear spring's balance but for its first and last
-step's), and on the tire damper with the damper's force held over its step, F_td,k·Δz_r, as every other force is:
+½(F_s,k + F_s,k+1)·Δz_r, and on the tire damper with the damper's force held over its step, F_td,k·Δz_r, as every
+other force is:
 
-    ΔE_mechanical + ΔE_tire_springs = W_road + W_actuators − W_suspension_dampers − W_tire_dampers
+    ΔE_mechanical + ΔE_tire_springs + Δ(½·dt·Π) = W_road + W_actuators − W_suspension_dampers − W_tire_dampers
+
+with Π the half-step power at the run's first and last snapshot: the power of the conservative forces (gravity, the
+suspension and tire springs) on the truck's motion less vᵀ·Ṁ·v. The energy that MuJoCo's semi-implicit Euler step
+keeps is E + ½·dt·Π, not E (its positions move on the new velocity, v_k+1·dt, while its forces work at v_mid, and
+its mass matrix is the step's start's), and with it the balance closes to within 1e-5 where the tires stay on the
+road
+(:func:`half_step_powers`; docs/design.md, section 9.1).
 
 The whole truck (``nonlinear``: :func:`driving_step_work`, :func:`add_cumulative_work`,
 :class:`DrivingEnergyRecorder`; the forces are :mod:`mjsusp.model.driving`'s). The road is fixed and does no work; the
@@ -76,20 +83,18 @@ DRIVING_LOSSES = (
 )
 #: J: the smallest energy scale of a ledger's residual (the module's docstring)
 ENERGY_FLOOR = 1.0
-#: The largest |balance_residual| the constant-speed ledger promises: with the road's work as the Euler step does
-#: it, the ledger is exact to the discrete truck but for a run's first and last half step. Measured at 1 ms
-#: (docs/design.md, section 9.4; ``scripts/ledger_residuals.py``): ~1e-5 on ISO C-E and within 1e-4 over steps,
-#: potholes and a bump wherever the tire stays on the road. Beyond it is the step's own error where the tire leaves
-#: the road or meets it within a step, which falls with the step: into a pothole and against its far edge
-#: (``limited``, empty) 6.9e-3, 3.2e-3, 6.6e-4 at 1, 0.5, 0.25 ms.
+#: The largest |balance_residual| either ledger promises. The constant-speed ledger, with the road's work and the
+#: stored energy as the Euler step does them, is exact to the discrete truck: within 1e-5 on ISO C-E at 1 ms, ~1e-9
+#: on 0.2 s runs, within 3e-5 over steps, potholes and a bump wherever the tire stays on the road
+#: (docs/design.md, section 9.4; ``scripts/ledger_residuals.py``). Beyond it is the step's own error where a tire
+#: leaves the road or strikes it within a step (into a pothole and against its far edge, ``limited``, empty:
+#: 6.9e-3, 3.2e-3, 6.6e-4 at 1, 0.5, 0.25 ms) and, in the complex model, where its tire's normal turns within a
+#: step as the hub passes a vertex of a rough road's polyline (ISO D at 9 000 kg, passive, 5 s: 2.9e-3, 1.5e-3,
+#: 5.1e-4): both fall with the step, and a run that misses the bound is run again at half its step
+#: (:mod:`mjsusp.sim.step_halving`).
 RESIDUAL_BOUND = 1e-3
-#: The largest |balance_residual| the complex model's ledger promises. Its tire pushes from the nearest point of the
-#: road's polyline, whose normal turns within a step where the hub passes a vertex, so that MuJoCo's Euler step
-#: gains or loses energy there that the continuous truck would not, an error that falls faster than the step:
-#: ride_quality_half_levelled on ISO D at 9 000 kg, 20 s, 2.1e-3, 1.9e-4, 3.3e-5 at 1, 0.5, 0.25 ms; at 1 ms, up
-#: to 2.9e-3 on ISO C-E (passive, 9 000 kg, 5 s), within 6.2e-4 over steps, potholes and bumps, ~1e-4 on the
-#: shipped roads.
-DRIVING_RESIDUAL_BOUND = 5e-3
+#: The complex model's bound: the same (it was 5e-3 before a run halved its step where its ledger missed).
+DRIVING_RESIDUAL_BOUND = RESIDUAL_BOUND
 #: A loss below −LOSS_TOLERANCE × the energy scale is negative dissipation, not rounding.
 LOSS_TOLERANCE = 1e-9
 #: The actuators' supply over both actuators (J; outside the balance): the energy it gives less what it gets back,
@@ -120,6 +125,8 @@ class EnergyRecorder:
         self.work = dict.fromkeys(self.KEYS, 0.0)
         self.tire_energy_start: float | None = None
         self.tire_energy_end = 0.0
+        self.tire_power_start = self.tire_power_end = 0.0  # Σ F_s·ż_u at the first and the last snapshot, W
+        self.dt = 0.0
         self.actuator = ActuatorParameters()  # the run's supply (its vehicle's), set by record
         self.positive = [0.0, 0.0]  # front, rear: Σ max(W_k, 0), J
         self.negative = [0.0, 0.0]  # Σ max(−W_k, 0), J
@@ -148,9 +155,23 @@ class EnergyRecorder:
             rise = np.diff(columns[f"z_r{suffix}"])
             self.work[f"road_{suffix}"] += float(np.dot(0.5 * (spring[:-1] + spring[1:]) + damper, rise))
         energy = self._tire_spring_energy(run, columns)
+        power = self._tire_spring_power(run, columns)
         if self.tire_energy_start is None:
-            self.tire_energy_start = float(energy[0])
-        self.tire_energy_end = float(energy[-1])
+            self.tire_energy_start, self.tire_power_start = float(energy[0]), float(power[0])
+        self.tire_energy_end, self.tire_power_end = float(energy[-1]), float(power[-1])
+        self.dt = dt
+
+    @staticmethod
+    def _tire_spring_power(run: PreparedRun, columns: dict[str, np.ndarray]) -> np.ndarray:
+        """The tire springs' power on the hubs, Σ F_s·ż_u, at each snapshot, W."""
+        tm = run.truck_model
+        total = 0.0
+        for axle, suffix in enumerate("fr"):
+            spring = tm.tire_preload[axle] - tm.tire_stiffness[axle] * columns[f"tire_defl_{suffix}"]
+            if run.limited:
+                spring = np.maximum(spring, 0.0)
+            total = total + spring * columns[f"zdot_u{suffix}"]
+        return np.asarray(total)
 
     @staticmethod
     def _tire_spring_energy(run: PreparedRun, columns: dict[str, np.ndarray]) -> np.ndarray:
@@ -166,11 +187,20 @@ class EnergyRecorder:
         return np.asarray(total)
 
 
-def constant_speed_ledger(energy: EnergyRecorder, mechanical: tuple[float, float]) -> dict[str, Any]:
+def half_step_powers(energy: EnergyRecorder, mechanical: Any) -> tuple[float, float]:
+    """The half-step power Π of a constant-speed run at its first and last snapshot, W: MuJoCo's (the conservative
+    forces' power less vᵀ·Ṁ·v, ``mechanical``: :class:`mjsusp.sim.engine.Mechanical`) and the tire springs' on the
+    hubs, Σ F_s·ż_u."""
+    return mechanical[2] + energy.tire_power_start, mechanical[3] + energy.tire_power_end
+
+
+def constant_speed_ledger(energy: EnergyRecorder, mechanical: Any) -> dict[str, Any]:
     """The ledger of a constant-speed run (the module's docstring), with its balance residual."""
     work = energy.work
     dissipated = work["damper_f"] + work["damper_r"] + work["tire_damper_f"] + work["tire_damper_r"]
+    half_step = [0.5 * energy.dt * power for power in half_step_powers(energy, mechanical)]
     stored = (mechanical[1] - mechanical[0]) + (energy.tire_energy_end - (energy.tire_energy_start or 0.0))
+    stored += half_step[1] - half_step[0]
     supplied = work["road_f"] + work["road_r"] + work["actuator_f"] + work["actuator_r"]
     scale = energy_scale(dissipated, supplied, stored)
     residual = (stored - (supplied - dissipated)) / scale
@@ -180,6 +210,8 @@ def constant_speed_ledger(energy: EnergyRecorder, mechanical: tuple[float, float
         mechanical_end=mechanical[1],
         tire_spring_start=energy.tire_energy_start,
         tire_spring_end=energy.tire_energy_end,
+        half_step_start=half_step[0],
+        half_step_end=half_step[1],
         dissipated=dissipated,
         energy_scale=scale,
         balance_residual=residual,
@@ -347,8 +379,8 @@ def energy_scale(dissipated: float, supplied: float, stored_change: float) -> fl
 
 def checked(ledger: dict[str, Any], losses: tuple[str, ...], bound: float = RESIDUAL_BOUND) -> dict[str, Any]:
     """``ledger`` with what it promises checked: ``ledger_holds`` (every loss ≥ 0 to rounding and
-    |``balance_residual``| ≤ ``bound``: ``RESIDUAL_BOUND`` at constant speed, ``DRIVING_RESIDUAL_BOUND`` in the
-    complex model) and ``ledger_violations``, one sentence each broken promise."""
+    |``balance_residual``| ≤ ``bound``, ``RESIDUAL_BOUND`` in both ledgers) and ``ledger_violations``, one sentence
+    each broken promise."""
     scale = ledger["energy_scale"]
     violations = [
         f"{name} is {ledger[name]:.6g} J: a loss below 0 (negative dissipation)"
@@ -360,7 +392,7 @@ def checked(ledger: dict[str, Any], losses: tuple[str, ...], bound: float = RESI
         violations.append(
             f"the energy balance does not close: residual {residual:.3g} of {scale:.6g} J (bound {bound:g}); "
             "beyond the bound is most often the time step's own error over fast contact events (a tire lifting off "
-            "or crossing a rough road's kinks), which a smaller --dt shows"
+            "or crossing a rough road's kinks), which a smaller step shows (--dt, --step-halvings)"
         )
     ledger["ledger_holds"] = not violations
     ledger["ledger_violations"] = violations

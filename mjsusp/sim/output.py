@@ -125,6 +125,9 @@ def run_summary(run: PreparedRun, statistics: StatisticsRecorder, ledger: dict[s
         "mode": spec.mode,
         "seed": 0 if spec.seed is None else spec.seed,
         "dt": spec.dt,
+        # the step asked for, and how often and from which steps it was halved where the ledger missed its bound
+        # (sim.step_halving; a run that needed none: its own step, 0 and none)
+        "step": {"requested": spec.dt, "halvings": 0, "missed": []},
         "log_rate": spec.log_rate,
         "vehicle": dataclasses.asdict(spec.vehicle),
         "limits": {

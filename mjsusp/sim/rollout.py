@@ -55,6 +55,7 @@ from mjsusp.sim.recorders import (
     trace_column_names,
 )
 from mjsusp.sim.spec import RunSpec, described
+from mjsusp.sim.step_halving import with_halved_steps
 
 # the names scripts imported from here before the simulation became mjsusp.sim, under their old names too
 _envelope_violations, _raise_first = envelope_violations, raise_first
@@ -86,7 +87,8 @@ __all__ = [
 
 
 def simulate(spec: RunSpec, progress: bool | None = None) -> RunResult:
-    """Run one simulation and return its trace and summary.
+    """Run one simulation and return its trace and summary; where its energy ledger misses its bound, run it again
+    at half its step, up to ``spec.step_halvings`` times (:mod:`mjsusp.sim.step_halving`).
 
     Raises
     ------
@@ -98,11 +100,13 @@ def simulate(spec: RunSpec, progress: bool | None = None) -> RunResult:
     if not isinstance(spec, RunSpec):
         hint = " (a prepared run: simulate_prepared)" if isinstance(spec, PreparedRun) else ""
         raise InputError(f"simulate takes a RunSpec, got {described(spec)}{hint}")
-    return simulate_prepared(prepare(spec), progress)
+    result = simulate_prepared(prepare(spec), progress)
+    return with_halved_steps([spec], [result], lambda finer: simulate_many(finer, progress=progress))[0]
 
 
 def simulate_prepared(run: PreparedRun, progress: bool | None = None) -> RunResult:
-    """Run a prepared run of any mode (:func:`mjsusp.sim.prepare.prepare`) and return its trace and summary."""
+    """Run a prepared run of any mode (:func:`mjsusp.sim.prepare.prepare`) and return its trace and summary, at its
+    step whatever its ledger says (:func:`simulate` halves the step where the ledger misses)."""
     if not isinstance(run, PreparedRun):
         raise InputError(f"simulate_prepared takes a PreparedRun (mjsusp.sim.prepare.prepare), got {described(run)}")
     if run.driving:
@@ -232,8 +236,9 @@ def simulate_many(specs: Iterable[RunSpec], nthread: int = 0, progress: bool | N
     ``MAX_BATCH_STEPS`` physics steps. Complex-model runs of one step count and timestep are stepped together
     whatever their roads, cargos, designs, speeds and seeds, in even batches of at most ``MAX_DRIVING_BATCH``, their
     forces compiled over the trucks (:mod:`mjsusp.sim.kernel`). A batch is prepared when it is stepped, so that what
-    is held is the results so far and one batch. Each result is bit-identical to what :func:`simulate` gives for
-    its spec, whatever the batch it shares.
+    is held is the results so far and one batch. A run whose energy ledger misses its bound is run again at half
+    its step, as :func:`simulate` does (:mod:`mjsusp.sim.step_halving`), those of one halving together. Each result
+    is bit-identical to what :func:`simulate` gives for its spec, whatever the batch it shares.
 
     Parameters
     ----------
@@ -258,7 +263,7 @@ def simulate_many(specs: Iterable[RunSpec], nthread: int = 0, progress: bool | N
         for i, result in zip(part, step(runs, nthread, progress)):
             results[i] = result
         del runs  # the batch's road inputs and models go before the next batch is prepared
-    return results  # type: ignore[return-value]
+    return with_halved_steps(specs, results, lambda finer: simulate_many(finer, nthread, progress))  # type: ignore[arg-type]
 
 
 def _prepared(specs: list[RunSpec], index: int) -> PreparedRun:

@@ -28,11 +28,14 @@ ROAD_MARGIN = 1.0  # m of road beyond the front wheel's last position
 # the bounds a run holds about 1 GB, 0.75 GB of per-step arrays (a constant-speed run's road inputs and control
 # offsets, ~150 B a step) and 0.5 GB of trace; a generated road is at most MAX_ROAD_LENGTH (mjsusp.model.road).
 MIN_DT, MAX_DT = defaults.MIN_DT, defaults.MAX_DT  # s: the smallest and the largest timestep accepted
+MAX_STEP_HALVINGS = defaults.MAX_STEP_HALVINGS  # the most times a run may halve its step
 MAX_STEPS = defaults.MAX_STEPS  # physics steps a run may take
 MAX_TRACE_ROWS = defaults.MAX_TRACE_ROWS  # rows of a run's trace
 MAX_SPEED = defaults.MAX_SPEED  # m/s
 #: The fields of a RunSpec that hold a number (or None); a number of numpy's is taken as the same Python number
-NUMBER_FIELDS = ("cargo", "speed", "duration", "seed", "dt", "log_rate", "engine_torque", "engine_off_at")
+NUMBER_FIELDS = (
+    "cargo", "speed", "duration", "seed", "dt", "log_rate", "engine_torque", "engine_off_at", "step_halvings",
+)  # fmt: skip
 INITIAL_STATE_SIZE = 8  # the half-car state of eq 6-23
 
 
@@ -84,7 +87,7 @@ class RunSpec:
     seed : int or None
         Seed of a generated road (None: 0).
     dt : float
-        Physics timestep, s.
+        Physics timestep, s: the largest the run takes (``step_halvings``).
     log_rate : float
         Rows of the trace per second, Hz.
     initial_state : tuple of 8 floats or None
@@ -93,6 +96,10 @@ class RunSpec:
         ``nonlinear`` mode: hold this engine torque (N m, clipped to the engine's map) instead of cruise control.
     engine_off_at : float or None
         ``nonlinear`` mode: the engine gives no torque from this time on, s (None: never).
+    step_halvings : int
+        Where the run's energy ledger misses its bound at ``dt`` (the Euler step's own error over a tire that
+        leaves or strikes the road within a step), run it again at half the step, at most this many times
+        (:mod:`mjsusp.sim.step_halving`; 0: the run at ``dt`` whatever its ledger says).
     """
 
     controller: str | ControllerDesign = defaults.CONTROLLER
@@ -108,6 +115,7 @@ class RunSpec:
     initial_state: tuple[float, ...] | None = None
     engine_torque: float | None = None
     engine_off_at: float | None = None
+    step_halvings: int = defaults.STEP_HALVINGS
 
     def __post_init__(self) -> None:
         """Numbers of numpy's (or of another real type) become the Python numbers they are, and an initial state
@@ -154,6 +162,11 @@ class RunSpec:
                 raise InputError(f"{name.replace('_', '-')} must be a non-negative number, got {brief(value)}")
         if self.mode == "nonlinear" and self.initial_state is not None:
             raise InputError("initial state is for the linear and limited modes; a nonlinear run starts at rest")
+        halvings = self.step_halvings
+        if isinstance(halvings, bool) or not isinstance(halvings, int) or not 0 <= halvings <= MAX_STEP_HALVINGS:
+            raise InputError(
+                f"step-halvings must be an integer from 0 to {MAX_STEP_HALVINGS}, got {brief(self.step_halvings)}"
+            )
         if self.dt > MAX_DT:
             raise InputError(f"dt {shown(self.dt)} s is too large (at most {MAX_DT:g} s; 0.5-2 ms is right)")
         if self.dt < MIN_DT:

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from mjsusp import __version__
-from mjsusp.core.defaults import MAX_SWEEP_RUNS
+from mjsusp.core.defaults import MAX_SWEEP_RUNS, STEP_HALVINGS
 from mjsusp.core.errors import InputError
 from mjsusp.core.files import output_file, read_input_bytes
 from mjsusp.model.road import Road
@@ -55,6 +55,7 @@ from mjsusp.sim.rollout import (
     simulate_prepared_many,
     write_atomically,
 )
+from mjsusp.sim.step_halving import with_halved_steps
 
 BATCH_SIZE = 64  # runs stepped together at most: more share each step's Python and thread start-up cost, fewer
 # are lost when a sweep is stopped (a batch is stored when it ends)
@@ -63,7 +64,7 @@ BATCH_STEPS = 5_000_000  # physics steps a batch holds, runs × steps: a constan
 # the thesis's 180 s runs at 1 ms go 25 to a batch
 IDENTITY_COLUMNS = ("controller", "cargo", "road", "speed", "seed", "duration", "mode", "dt")
 #: The last columns of ``results.csv``, after every other (added later: the columns before them keep their order).
-TRAILING_COLUMNS = ("comfort", "pitch_stability", "cost")
+TRAILING_COLUMNS = ("comfort", "pitch_stability", "cost", "step_halvings")
 CONNECT_TIMEOUT = 5.0  # s: to reach a dask scheduler and hear it answer as one (connection, handshake, identity)
 
 
@@ -97,6 +98,8 @@ def _check_size(runs: int, shape: str = "") -> None:
 #: RunSpec fields that enter a key only when set (None changes nothing), so that runs stored before they
 #: existed keep their keys.
 KEYED_WHEN_SET = ("engine_torque", "engine_off_at")
+#: RunSpec fields that enter a key only when they differ from their default, for the same reason.
+KEYED_UNLESS_DEFAULT = {"step_halvings": STEP_HALVINGS}
 #: The same for the design's fields (a semi-active design's rule).
 DESIGN_KEYED_WHEN_SET = ("skyhook", "parameters", "preview")
 
@@ -109,6 +112,8 @@ def configuration(spec: RunSpec) -> dict[str, Any]:
     for item in dataclasses.fields(spec):
         value = getattr(spec, item.name)
         if item.name in KEYED_WHEN_SET and value is None:
+            continue
+        if item.name in KEYED_UNLESS_DEFAULT and value == KEYED_UNLESS_DEFAULT[item.name]:
             continue
         if item.name == "controller":
             value = dataclasses.asdict(spec.design())
@@ -173,13 +178,16 @@ def trailing_columns(summary: dict[str, Any]) -> dict[str, Any]:
     """The last columns of a run's row (``TRAILING_COLUMNS``): ``comfort``, the summary's (ISO 2631-1 Wk RMS at the
     cab, m/s²), and ``pitch_stability``, whether the design holds the truck up in pitch with its CG above the hubs:
     ``driving.pitch_stability.stable`` of a complex-model run, None (an empty cell) at constant speed, where the
-    hubs are at the pitch axis's height (no overturning weight: docs/design.md section 10.4); and ``cost``, the
-    summary's (the design's own quadratic cost per second; empty for a design without weights)."""
+    hubs are at the pitch axis's height (no overturning weight: docs/design.md section 10.4); ``cost``, the
+    summary's (the design's own quadratic cost per second; empty for a design without weights); and
+    ``step_halvings``, how often the run's step was halved because its ledger missed its bound at the step asked
+    for (:mod:`mjsusp.sim.step_halving`; the ``dt`` column is the step it ran at)."""
     stability = (summary.get("driving") or {}).get("pitch_stability")
     return {
         "comfort": summary.get("comfort"),
         "pitch_stability": None if stability is None else bool(stability["stable"]),
         "cost": summary.get("cost"),
+        "step_halvings": (summary.get("step") or {}).get("halvings", 0),
     }
 
 
@@ -233,6 +241,7 @@ def _run_here(work: list[list[RunSpec]], keep: Callable[[list[dict[str, Any]]], 
             if index + 1 < len(work):
                 prepared = helper.submit(prepare_batch, work[index + 1])
             results = simulate_prepared_many(runs, progress=False)
+            results = with_halved_steps(work[index], results, lambda finer: simulate_many(finer, progress=False))
             if recorded is not None:
                 keep(recorded.result())
             recorded = helper.submit(records, results)
@@ -366,7 +375,9 @@ def run_sweep(
     dangling link) and the scheduler (:func:`connect`) are checked, each an InputError naming what is wrong. A
     sweep that finds runs stored logs ``resumed: N of M runs already done`` (with the progress lines: not when
     ``progress`` is False or progress is quiet). Each design that cannot hold the truck up in pitch in some run
-    (``pitch_stability`` False) is named in one warning on stderr.
+    (``pitch_stability`` False) is named in one warning on stderr; the runs whose step was halved
+    (:mod:`mjsusp.sim.step_halving`) are counted in one line, and those whose ledger still does not hold in one
+    warning.
 
     Parameters
     ----------
@@ -419,7 +430,25 @@ def run_sweep(
     rows = [results_row(stored[key]) for key in keys]
     write_results(rows, results, last=TRAILING_COLUMNS)
     _warn_pitch_unstable(rows)
+    _note_halved_steps(rows)
     return rows
+
+
+def _note_halved_steps(rows: Sequence[dict[str, Any]], warn: Callable[[str], None] | None = None) -> None:
+    """One line for the runs whose step was halved (their ledger missed its bound at the step asked for), and one
+    warning for those whose ledger still does not hold."""
+    halved = sum(1 for row in rows if row.get("step_halvings"))
+    if halved:
+        (warn or _warn)(
+            f"mjsusp: {halved} of {len(rows)} runs ran at a smaller step than --dt, their energy ledger missing its "
+            "bound at it (step_halvings and dt in results.csv)"
+        )
+    broken = sum(1 for row in rows if row.get("energy_ledger_holds") is False)
+    if broken:
+        (warn or _warn)(
+            f"mjsusp: warning: the energy ledger of {broken} of {len(rows)} runs does not hold (energy_ledger_holds "
+            "False in results.csv; each run's summary names why)"
+        )
 
 
 def _warn_pitch_unstable(rows: Sequence[dict[str, Any]], warn: Callable[[str], None] | None = None) -> None:
