@@ -177,7 +177,7 @@ class ConstantShare(Share):
         return [self.laws.law_batch.end_summary(n) for n in range(len(self.runs))]
 
     def energy_end(self) -> list[tuple[float, float]]:
-        """Each run's mechanical energy (MuJoCo's potential + kinetic) now, J, and its conservative power, W
+        """Each run's mechanical energy (MuJoCo's potential + kinetic) now, J, and its half-step power, W
         (:func:`_mechanical_energy`)."""
         f = self.fields
         return [_mechanical_energy(model, data) for model, data in zip(f.mj_models, f.mj_datas)]
@@ -188,8 +188,8 @@ def run_steps(
 ) -> Mechanical:
     """Step one constant-speed run to its end, feeding every chunk to ``recorders``.
 
-    Returns the mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J, with the power of
-    its conservative forces there (:class:`Mechanical`); ``law_ends``, if given, gets what the law says of its state
+    Returns the mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J, with its half-step
+    power there (:class:`Mechanical`); ``law_ends``, if given, gets what the law says of its state
     at the end (:func:`run_batch`).
     """
     return run_batch([run], [tuple(recorders)], 1, progress, law_ends)[0]
@@ -252,8 +252,8 @@ def run_batch(
     ``nthread`` threads (0: all CPUs), feeding each run's chunks to its ``recorders``. Each run's records are
     bit-identical to its run alone.
 
-    Returns each run's mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J, with the
-    power of its conservative forces there (:class:`Mechanical`). ``law_ends``, if given, is extended with what each
+    Returns each run's mechanical energy (MuJoCo's potential + kinetic) at the start and at the end, J, with its
+    half-step power there (:class:`Mechanical`). ``law_ends``, if given, is extended with what each
     run's law says of its state at the end (its family's ``end_summary``, None where it has none).
     """
     with mujoco_warnings_collected():

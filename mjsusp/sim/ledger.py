@@ -25,8 +25,7 @@ with Π the half-step power at the run's first and last snapshot: the power of t
 suspension and tire springs) on the truck's motion less vᵀ·Ṁ·v. The energy that MuJoCo's semi-implicit Euler step
 keeps is E + ½·dt·Π, not E (its positions move on the new velocity, v_k+1·dt, while its forces work at v_mid, and
 its mass matrix is the step's start's), and with it the balance closes to within 1e-5 where the tires stay on the
-road
-(:func:`half_step_powers`; docs/design.md, section 9.1).
+road (:func:`half_step_powers`; docs/design.md, section 9.1).
 
 The whole truck (``nonlinear``: :func:`driving_step_work`, :func:`add_cumulative_work`,
 :class:`DrivingEnergyRecorder`; the forces are :mod:`mjsusp.model.driving`'s). The road is fixed and does no work; the
@@ -50,6 +49,7 @@ dampers in place of the suspension dampers would give back.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -187,14 +187,14 @@ class EnergyRecorder:
         return np.asarray(total)
 
 
-def half_step_powers(energy: EnergyRecorder, mechanical: Any) -> tuple[float, float]:
+def half_step_powers(energy: EnergyRecorder, mechanical: Sequence[float]) -> tuple[float, float]:
     """The half-step power Π of a constant-speed run at its first and last snapshot, W: MuJoCo's (the conservative
     forces' power less vᵀ·Ṁ·v, ``mechanical``: :class:`mjsusp.sim.engine.Mechanical`) and the tire springs' on the
     hubs, Σ F_s·ż_u."""
     return mechanical[2] + energy.tire_power_start, mechanical[3] + energy.tire_power_end
 
 
-def constant_speed_ledger(energy: EnergyRecorder, mechanical: Any) -> dict[str, Any]:
+def constant_speed_ledger(energy: EnergyRecorder, mechanical: Sequence[float]) -> dict[str, Any]:
     """The ledger of a constant-speed run (the module's docstring), with its balance residual."""
     work = energy.work
     dissipated = work["damper_f"] + work["damper_r"] + work["tire_damper_f"] + work["tire_damper_r"]

@@ -12,6 +12,7 @@ import functools
 import io
 import json
 import platform
+from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -101,9 +102,10 @@ def summarize(
     run: PreparedRun,
     statistics: StatisticsRecorder,
     energy: EnergyRecorder,
-    mechanical: tuple[float, float],
+    mechanical: Sequence[float],
 ) -> dict[str, Any]:
-    """The run's summary: parameters, statistics, energy ledger with its balance residual, versions."""
+    """The run's summary: parameters, statistics, energy ledger with its balance residual, versions (``mechanical``:
+    :class:`mjsusp.sim.engine.Mechanical`)."""
     return run_summary(run, statistics, constant_speed_ledger(energy, mechanical))
 
 
