@@ -134,11 +134,12 @@ def test_the_residual_table_s_script_runs_every_feature_in_every_mode(tmp_path):
     assert len(pothole) == 3 and pothole[0] > RESIDUAL_BOUND > pothole[2]
     text = script.markdown(table)
     assert text.count("\n") == 2 + len(table) and "| pothole 0.3 x 0.5 m, empty, 0.25 ms | – |" in text
-    halving = script.halving(tmp_path, quick=True)  # the two potholes: 4.4e-3 and 5.9e-3 at 1 ms, closed at 0.25 ms
+    halving = script.halving(tmp_path, quick=True)  # the two potholes (README quotes the first's three steps)
     assert list(halving) == [row for row, *_ in script.HALVING_CASES[:2]]
     for cells in halving.values():
         assert cells["1 ms"] > RESIDUAL_BOUND > cells["0.25 ms"] > cells["0.125 ms"] and cells["ends at"] == 2.5e-4
-    assert "| pothole 0.3 x 1 m, empty, limited, 10 s | 4.4e-03 | 1.3e-03 |" in script.halving_markdown(halving)
+    quoted = "| pothole 0.3 x 1 m, empty, limited, 10 s | 4.4e-03 | 1.3e-03 | 4.8e-04 |"  # README's figures
+    assert quoted in script.halving_markdown(halving)
 
 
 def test_the_complex_model_s_ledger_misses_on_a_rough_road_at_1_ms_and_its_run_halves_its_step():
