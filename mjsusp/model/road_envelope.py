@@ -53,7 +53,8 @@ error is the step's: ISO D at 9 000 kg (ride_quality_half_levelled, 20 s) -2.1e-
 3.3e-5 at 0.25 ms. The constant-speed modes' tire is vertical, at the hub's x: there the steps, potholes and bump above
 close within 1e-4 in ``linear`` mode and in ``limited`` mode where the tire stays on the road; where it lifts off,
 the step's error at the lift-off and the strike leaves up to 8.9e-4 over steps down and 5.9e-3 over potholes at
-1 ms (the 0.3 × 0.5 m pothole, empty: 6.9e-3, 3.2e-3, 6.6e-4 at 1, 0.5, 0.25 ms; docs/design.md, section 9.4).
+1 ms (the 0.3 × 0.5 m pothole, empty: 6.9e-3, 3.2e-3, 6.6e-4 at 1, 0.5, 0.25 ms; docs/design.md, section 9.4):
+a run that misses the ledger's bound halves its step until it closes (:mod:`mjsusp.sim.step_halving`).
 """
 
 from __future__ import annotations
