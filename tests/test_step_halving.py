@@ -71,15 +71,19 @@ def test_a_batch_halves_only_its_runs_that_miss_and_each_result_is_the_run_alone
 
 
 def test_a_sweep_keeps_the_halved_run_under_the_spec_asked_for_and_counts_it(struck, tmp_path, capsys):
-    rows = run_sweep([struck], tmp_path, progress=False)
+    rows = run_sweep([struck], tmp_path)
     assert rows[0]["dt"] == 2.5e-4 and rows[0]["step_halvings"] == 2
-    assert "1 of 1 runs ran at a smaller step than --dt" in capsys.readouterr().err
+    counted = [line for line in capsys.readouterr().err.splitlines() if "smaller step" in line]
+    assert counted == [
+        "1 of 1 runs ran at a smaller step than --dt, their energy ledger missing its bound at it (step_halvings and "
+        "dt in results.csv)"
+    ]
     with open(tmp_path / "results.csv", newline="", encoding="utf-8") as stream:
         row = next(csv.DictReader(stream))
     assert float(row["dt"]) == 2.5e-4 and row["step_halvings"] == "2"
     assert (tmp_path / "runs" / f"{run_key(struck)}.json").is_file()
     again = run_sweep([struck], tmp_path, progress=False)  # resumed: stored under the spec's own key
-    assert again == rows
+    assert again == rows and capsys.readouterr().err == ""  # no progress lines asked for
 
 
 def test_halving_stops_at_the_spec_s_count_the_smallest_step_and_the_largest_run():

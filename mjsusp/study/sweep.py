@@ -376,8 +376,8 @@ def run_sweep(
     sweep that finds runs stored logs ``resumed: N of M runs already done`` (with the progress lines: not when
     ``progress`` is False or progress is quiet). Each design that cannot hold the truck up in pitch in some run
     (``pitch_stability`` False) is named in one warning on stderr; the runs whose step was halved
-    (:mod:`mjsusp.sim.step_halving`) are counted in one line, and those whose ledger still does not hold in one
-    warning.
+    (:mod:`mjsusp.sim.step_halving`) are counted in one progress line, and those whose ledger still does not hold in
+    one warning.
 
     Parameters
     ----------
@@ -430,18 +430,23 @@ def run_sweep(
     rows = [results_row(stored[key]) for key in keys]
     write_results(rows, results, last=TRAILING_COLUMNS)
     _warn_pitch_unstable(rows)
-    _note_halved_steps(rows)
+    _note_halved_steps(rows, progress)
     return rows
 
 
-def _note_halved_steps(rows: Sequence[dict[str, Any]], warn: Callable[[str], None] | None = None) -> None:
-    """One line for the runs whose step was halved (their ledger missed its bound at the step asked for), and one
-    warning for those whose ledger still does not hold."""
+def _note_halved_steps(
+    rows: Sequence[dict[str, Any]], progress: bool | None, warn: Callable[[str], None] | None = None
+) -> None:
+    """A progress line for the runs whose step was halved (their ledger missed its bound at the step asked for;
+    none when ``progress`` is False or progress is quiet), and one warning for those whose ledger still does not
+    hold."""
+    from mjsusp.core import progress as progress_lines
+
     halved = sum(1 for row in rows if row.get("step_halvings"))
-    if halved:
-        (warn or _warn)(
-            f"mjsusp: {halved} of {len(rows)} runs ran at a smaller step than --dt, their energy ledger missing its "
-            "bound at it (step_halvings and dt in results.csv)"
+    if halved and progress is not False:
+        progress_lines.log(
+            f"{halved} of {len(rows)} runs ran at a smaller step than --dt, their energy ledger missing its bound at "
+            "it (step_halvings and dt in results.csv)"
         )
     broken = sum(1 for row in rows if row.get("energy_ledger_holds") is False)
     if broken:
