@@ -1,3 +1,3 @@
 """The ``mjsusp`` command (:mod:`mjsusp.app.cli`)."""
 
-from mjsusp.app.cli import build_parser, main  # noqa: F401
+from mjsusp.app.cli import build_parser, main, run  # noqa: F401

@@ -97,8 +97,12 @@ def process_time(command: list[str], repeat: int, env: dict | None = None) -> fl
     return min(times)
 
 
-#: The least a command that runs compiled code does: numba imported and one function loaded from its cache.
-NUMBA_START = """import numpy, mujoco
+#: The least a command that runs compiled code does: numba imported and one function loaded from its cache, the
+#: process then ended as the ``mjsusp`` executable ends it (:func:`mjsusp.app.cli.exit_now`: Python's finalisation
+#: of numba's objects skipped, ~0.2 s).
+NUMBA_START = """import atexit, os, sys
+
+import numpy, mujoco
 from numba import njit
 
 
@@ -108,6 +112,10 @@ def one(x):
 
 
 one(1.0)
+atexit._run_exitfuncs()
+sys.stdout.flush()
+sys.stderr.flush()
+os._exit(0)
 """
 
 
@@ -139,8 +147,10 @@ def start_up(repeat: int) -> None:
         floor.write_text(NUMBA_START)
         subprocess.run([sys.executable, str(floor)], check=True)  # numba's cache filled
         numba_start = process_time([sys.executable, str(floor)], repeat + 1)
-        print(f"  of which numba's own start (its import and one function from its cache): {numba_start:.2f} s "
-              f"(ratio {numba_start / baseline:.1f})")  # fmt: skip
+        print(f"  of which numba's own start (its import and one function from its cache, the process ended as "
+              f"mjsusp ends it): {numba_start:.2f} s "
+              f"(ratio {numba_start / baseline:.1f}); the package's own above it: {short - numba_start:+.2f} s "
+              f"(passive), {lqr - numba_start:+.2f} s (ride_quality_half)")  # fmt: skip
         for mode in ("limited", "nonlinear"):
             env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(folder) / f"cache-{mode}")}
             first = process_time([*run, "--mode", mode], 1, env)

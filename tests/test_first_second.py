@@ -316,3 +316,44 @@ def test_a_law_family_says_when_it_compiles_its_entry_point_and_how_long_it_took
     assert lines[0].startswith("compiling the fresh law for this machine") and len(lines) == 2
     assert lines[1].startswith("compiled the fresh law in ") and lines[1].endswith(" s")
     assert family().address != 0 and capsys.readouterr().err == ""  # from numba's cache now: nothing said
+
+
+# ------------------------------------------------------------------------------------------- the process's end
+
+
+def test_the_executable_ends_at_once_with_its_files_whole_and_its_lines_printed(primed, tmp_path):
+    """``python -m mjsusp.app.cli`` (``run``, as the installed ``mjsusp`` is) ends through ``exit_now``: its exit code,
+    its stdout lines through a pipe, and files identical to those of the in-process run that designed the gains."""
+    out = tmp_path / "run"
+    command = [sys.executable, "-m", "mjsusp.app.cli", "simulate", "--controller", "ride_quality_half", "--cargo",
+               "0", "--road", "flat", "--mode", "limited", "--duration", "0.01", "--out", str(out)]  # fmt: skip
+    result = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines()[-1] == f"wrote {out / 'trace.csv'} and {out / 'summary.json'}"
+    for name in ("trace.csv", "summary.json"):
+        assert (out / name).read_bytes() == (primed / name).read_bytes(), name
+    bad = subprocess.run([*command[:-2], "--out", str(tmp_path / "bad"), "--cargo", "-5"], capture_output=True,
+                         text=True, timeout=300)  # fmt: skip
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "cargo" in bad.stderr
+
+
+def test_exit_now_runs_the_atexit_handlers_and_waits_for_a_thread_still_running(tmp_path):
+    """``exit_now`` ends the process with its code once the atexit handlers have run (they write a file here); where a
+    thread other than the main one still runs, it leaves the exit to Python, which waits for the thread (it writes
+    its file after 0.3 s)."""
+    handler, thread = tmp_path / "handler", tmp_path / "thread"
+    probe = (
+        "import atexit, pathlib, threading, time, sys\n"
+        "from mjsusp.app.cli import exit_now\n"
+        f"atexit.register(lambda: pathlib.Path(r'{handler}').write_text('ran'))\n"
+        "late = sys.argv[1] == 'thread'\n"
+        f"work = lambda: (time.sleep(0.3), pathlib.Path(r'{thread}').write_text('done'))\n"
+        "late and threading.Thread(target=work).start()\n"
+        "print('printed', end='')\n"
+        "exit_now(7)\n"
+    )
+    alone = subprocess.run([sys.executable, "-c", probe, "alone"], capture_output=True, text=True, timeout=60)
+    assert (alone.returncode, alone.stdout) == (7, "printed") and handler.read_text() == "ran"
+    handler.unlink()
+    waited = subprocess.run([sys.executable, "-c", probe, "thread"], capture_output=True, text=True, timeout=60)
+    assert waited.returncode == 7 and thread.read_text() == "done" and handler.read_text() == "ran"

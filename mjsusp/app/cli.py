@@ -1,18 +1,23 @@
 """The ``mjsusp`` command line. Exit 0 on success, 2 on bad input with one line on stderr.
 
 :func:`main` parses the arguments (:mod:`mjsusp.app.parser`) and runs the subcommand (:mod:`mjsusp.app.commands`).
+:func:`run`, the ``mjsusp`` executable, ends the process as soon as the command is done (:func:`exit_now`).
 """
 
 from __future__ import annotations
 
 import argparse
+import atexit
+import os
 import sys
+import threading
 from collections.abc import Callable, Sequence
+from typing import NoReturn
 
 from mjsusp.app.parser import build_parser
 from mjsusp.core.errors import InputError, SimulationDiverged
 
-__all__ = ["build_parser", "main"]
+__all__ = ["build_parser", "exit_now", "main", "run"]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -53,5 +58,32 @@ def _main(argv: Sequence[str] | None) -> int:
         return 130
 
 
+def run() -> NoReturn:
+    """The ``mjsusp`` executable: :func:`main` on ``sys.argv``, then the process ends with its exit code at once
+    (:func:`exit_now`). A bug's exception propagates with its traceback, through Python's own exit."""
+    exit_now(main())
+
+
+def exit_now(code: int) -> NoReturn:
+    """End the process with ``code``: the atexit handlers run and stdout and stderr are flushed, then ``os._exit``,
+    without Python's finalisation of every module and object, which for numba's and LLVM's took ~0.2 s of a
+    0.01 s ``simulate``'s 1.1 s (``python scripts/bench.py --startup``). Every file the package writes is whole and
+    closed by then (:mod:`mjsusp.core.files`). While a thread other than the main one is still running (none
+    should be), Python's own exit waits for it instead."""
+    if any(
+        thread.is_alive() and not thread.daemon
+        for thread in threading.enumerate()
+        if thread is not threading.main_thread()
+    ):
+        sys.exit(code)
+    atexit._run_exitfuncs()  # what Python's exit would run first: logging's flush, finalizers (temporary folders)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a pipe closed by its reader, or a stream closed
+            pass
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()
