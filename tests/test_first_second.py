@@ -6,6 +6,7 @@ digit, and the Wk filter runs as scipy's ``sosfilt`` recurrence compiled)."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from importlib import metadata
@@ -357,3 +358,21 @@ def test_exit_now_runs_the_atexit_handlers_and_waits_for_a_thread_still_running(
     handler.unlink()
     waited = subprocess.run([sys.executable, "-c", probe, "thread"], capture_output=True, text=True, timeout=60)
     assert waited.returncode == 7 and thread.read_text() == "done" and handler.read_text() == "ran"
+
+
+@pytest.mark.parametrize("unbuffered", ["1", ""])
+def test_output_read_by_a_reader_that_goes_away_ends_quietly_with_141(unbuffered):
+    """``mjsusp designs | head -0``: the reader has closed the pipe before the command writes (it closes it at once,
+    while the command still starts); the command says nothing and exits as SIGPIPE would have it (128 + 13), not
+    ``mjsusp: Broken pipe: None`` with exit 2, whether its lines reach the pipe as they are printed (unbuffered) or
+    at its end."""
+    env = {key: value for key, value in os.environ.items() if key != "PYTHONUNBUFFERED"}
+    if unbuffered:
+        env["PYTHONUNBUFFERED"] = unbuffered
+    process = subprocess.Popen(
+        [sys.executable, "-m", "mjsusp.app.cli", "designs"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env
+    )
+    process.stdout.close()
+    error = process.stderr.read()
+    process.stderr.close()
+    assert process.wait(timeout=60) == 141 and error == b""

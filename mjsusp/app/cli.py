@@ -19,9 +19,13 @@ from mjsusp.core.errors import InputError, SimulationDiverged
 
 __all__ = ["build_parser", "exit_now", "main", "run"]
 
+#: The exit code when the output's reader went away (``mjsusp designs | head -1``): a process that SIGPIPE ended's
+BROKEN_PIPE = 128 + 13
+
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit code (0 done, 1 a validation bound broken, 2 bad input, 3 diverged).
+    """Run the command line; return the exit code (0 done, 1 a validation bound broken, 2 bad input, 3 diverged,
+    130 interrupted, 141 the output's reader gone).
 
     Only :class:`mjsusp.core.errors.InputError` (a user mistake) and an ``OSError`` on a file the user named become
     exit code 2 with one line; any other exception is a bug and propagates with its traceback.
@@ -44,6 +48,10 @@ def _main(argv: Sequence[str] | None) -> int:
     except SimulationDiverged as error:  # a numerical failure: exit code 3
         print(f"mjsusp: {error}", file=sys.stderr)
         return 3
+    except BrokenPipeError:  # the reader of the output went away (``mjsusp designs | head``): nothing to say
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # what is still buffered goes nowhere, not into another error at exit
+        return BROKEN_PIPE
     except OSError as error:  # a file the user named cannot be read or written
         print(f"mjsusp: {error.strerror}: {error.filename}", file=sys.stderr)
         return 2
@@ -80,7 +88,9 @@ def exit_now(code: int) -> NoReturn:
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
-        except (OSError, ValueError):  # a pipe closed by its reader, or a stream closed
+        except BrokenPipeError:  # the output's reader went away before the last of it: as main says it
+            code = code or BROKEN_PIPE
+        except (OSError, ValueError):  # a stream closed
             pass
     os._exit(code)
 
