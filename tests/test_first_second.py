@@ -376,3 +376,17 @@ def test_output_read_by_a_reader_that_goes_away_ends_quietly_with_141(unbuffered
     error = process.stderr.read()
     process.stderr.close()
     assert process.wait(timeout=60) == 141 and error == b""
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full (a device every write to fails, full)")
+@pytest.mark.parametrize("unbuffered", ["1", ""])
+def test_output_that_cannot_be_written_exits_2_with_one_line(unbuffered):
+    """``mjsusp designs > /dev/full``: every write fails (ENOSPC), whether as the lines are printed or at the end: one
+    line on stderr and exit 2, never exit 0 with the output lost."""
+    env = {key: value for key, value in os.environ.items() if key != "PYTHONUNBUFFERED"}
+    if unbuffered:
+        env["PYTHONUNBUFFERED"] = unbuffered
+    with open("/dev/full", "w") as full:
+        command = [sys.executable, "-m", "mjsusp.app.cli", "designs"]
+        result = subprocess.run(command, stdout=full, stderr=subprocess.PIPE, text=True, env=env, timeout=60)
+    assert result.returncode == 2 and result.stderr == "mjsusp: No space left on device (the output)\n"

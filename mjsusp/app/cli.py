@@ -52,8 +52,9 @@ def _main(argv: Sequence[str] | None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # what is still buffered goes nowhere, not into another error at exit
         return BROKEN_PIPE
-    except OSError as error:  # a file the user named cannot be read or written
-        print(f"mjsusp: {error.strerror}: {error.filename}", file=sys.stderr)
+    except OSError as error:  # a file the user named cannot be read or written, or the output (no file name)
+        where = f": {error.filename}" if error.filename is not None else " (the output)"
+        print(f"mjsusp: {error.strerror or error}{where}", file=sys.stderr)
         return 2
     except InputError as error:  # a user mistake; any other exception is a bug and shows as one
         message = str(error).splitlines()[0] if str(error) else type(error).__name__
@@ -85,13 +86,19 @@ def exit_now(code: int) -> NoReturn:
     ):
         sys.exit(code)
     atexit._run_exitfuncs()  # what Python's exit would run first: logging's flush, finalizers (temporary folders)
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except BrokenPipeError:  # the output's reader went away before the last of it: as main says it
-            code = code or BROKEN_PIPE
-        except (OSError, ValueError):  # a stream closed
-            pass
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:  # the output's reader went away before the last of it: as main says it
+        code = code or BROKEN_PIPE
+    except OSError as error:  # the last of the output could not be written (a full disk): as main says it
+        print(f"mjsusp: {error.strerror or error} (the output)", file=sys.stderr)
+        code = code or 2
+    except ValueError:  # stdout closed
+        pass
+    try:
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
     os._exit(code)
 
 
