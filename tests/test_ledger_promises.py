@@ -11,7 +11,7 @@ import pytest
 from conftest import load_script
 
 from mjsusp.rollout import RunSpec, simulate
-from mjsusp.sim.ledger import DRIVING_RESIDUAL_BOUND, ENERGY_FLOOR, RESIDUAL_BOUND, checked, energy_scale
+from mjsusp.sim.ledger import ENERGY_FLOOR, RESIDUAL_BOUND, checked, energy_scale
 
 
 def test_the_energy_scale_is_the_largest_flow_and_never_below_its_floor():
@@ -148,7 +148,7 @@ def test_the_complex_model_s_ledger_misses_on_a_rough_road_at_1_ms_and_its_run_h
     step once and closes (1.9e-4 at 0.5 ms)."""
     spec = RunSpec(controller="ride_quality_half", cargo=9000.0, road="iso-C", duration=5.0, mode="nonlinear")
     coarse = simulate(replace(spec, step_halvings=0), progress=False).summary["energy"]
-    assert DRIVING_RESIDUAL_BOUND == RESIDUAL_BOUND < abs(coarse["balance_residual"]) and not coarse["ledger_holds"]
+    assert RESIDUAL_BOUND < abs(coarse["balance_residual"]) and not coarse["ledger_holds"]
     halved = simulate(spec, progress=False).summary
     assert halved["dt"] == 5e-4 and halved["step"]["halvings"] == 1 and halved["energy"]["ledger_holds"]
     assert halved["step"]["missed"] == [{"dt": 1e-3, "balance_residual": coarse["balance_residual"]}]

@@ -93,8 +93,6 @@ ENERGY_FLOOR = 1.0
 #: 5.1e-4): both fall with the step, and a run that misses the bound is run again at half its step
 #: (:mod:`mjsusp.sim.step_halving`).
 RESIDUAL_BOUND = 1e-3
-#: The complex model's bound: the same (it was 5e-3 before a run halved its step where its ledger missed).
-DRIVING_RESIDUAL_BOUND = RESIDUAL_BOUND
 #: A loss below −LOSS_TOLERANCE × the energy scale is negative dissipation, not rounding.
 LOSS_TOLERANCE = 1e-9
 #: The actuators' supply over both actuators (J; outside the balance): the energy it gives less what it gets back,
@@ -218,7 +216,7 @@ def constant_speed_ledger(energy: EnergyRecorder, mechanical: Sequence[float]) -
     )
     dampers = work["damper_f"] + work["damper_r"]
     ledger.update(supply_ledger(energy.actuator, tuple(energy.positive), tuple(energy.negative), dampers))
-    return checked(ledger, CONSTANT_SPEED_LOSSES, RESIDUAL_BOUND)
+    return checked(ledger, CONSTANT_SPEED_LOSSES)
 
 
 def driving_step_work(run: PreparedRun, chunk: Chunk) -> dict[str, np.ndarray]:
@@ -364,7 +362,7 @@ class DrivingEnergyRecorder:
         )
         ledger.update(self.supply)
         ledger["damper_recoverable"] = float(self.actuator.regenerated(work["damper_f"] + work["damper_r"]))
-        return checked(ledger, self.LOSSES, DRIVING_RESIDUAL_BOUND)
+        return checked(ledger, self.LOSSES)
 
 
 #: The losses of a constant-speed run's ledger (J, ≥ 0)
@@ -377,10 +375,10 @@ def energy_scale(dissipated: float, supplied: float, stored_change: float) -> fl
     return max(dissipated, abs(supplied), abs(stored_change), ENERGY_FLOOR)
 
 
-def checked(ledger: dict[str, Any], losses: tuple[str, ...], bound: float = RESIDUAL_BOUND) -> dict[str, Any]:
+def checked(ledger: dict[str, Any], losses: tuple[str, ...]) -> dict[str, Any]:
     """``ledger`` with what it promises checked: ``ledger_holds`` (every loss ≥ 0 to rounding and
-    |``balance_residual``| ≤ ``bound``, ``RESIDUAL_BOUND`` in both ledgers) and ``ledger_violations``, one sentence
-    each broken promise."""
+    |``balance_residual``| ≤ ``RESIDUAL_BOUND``, in both ledgers) and ``ledger_violations``, one sentence each broken
+    promise."""
     scale = ledger["energy_scale"]
     violations = [
         f"{name} is {ledger[name]:.6g} J: a loss below 0 (negative dissipation)"
@@ -388,9 +386,9 @@ def checked(ledger: dict[str, Any], losses: tuple[str, ...], bound: float = RESI
         if not ledger[name] >= -LOSS_TOLERANCE * scale
     ]
     residual = ledger["balance_residual"]
-    if not abs(residual) <= bound:
+    if not abs(residual) <= RESIDUAL_BOUND:
         violations.append(
-            f"the energy balance does not close: residual {residual:.3g} of {scale:.6g} J (bound {bound:g}); "
+            f"the energy balance does not close: residual {residual:.3g} of {scale:.6g} J (bound {RESIDUAL_BOUND:g}); "
             "beyond the bound is most often the time step's own error over fast contact events (a tire lifting off "
             "or crossing a rough road's kinks), which a smaller step shows (--dt, --step-halvings)"
         )
