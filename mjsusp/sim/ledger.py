@@ -135,54 +135,33 @@ class EnergyRecorder:
         steps = np.arange(chunk.start, chunk.start + chunk.sensordata.shape[0] - 1)
         tm = run.truck_model
         self.actuator = run.spec.vehicle.actuator
+        energy = power = 0.0  # the tire springs' ½·F_s²/kt (J) and power on the hubs F_s·ż_u (W), first and last row
         for axle, suffix in enumerate("fr"):
             v = columns[f"susp_vel_{suffix}"]
             v_mid = 0.5 * (v[:-1] + v[1:])
             self.work[f"damper_{suffix}"] -= float(np.dot(columns[f"damper_force_{suffix}"][:-1], v_mid)) * dt
             self.work[f"actuator_{suffix}"] += float(np.dot(columns[f"act_force_{suffix}"][:-1], v_mid)) * dt
-            power = columns[f"act_force_{suffix}"][:-1] * v_mid
-            self.positive[axle] += float(np.sum(np.maximum(power, 0.0))) * dt
-            self.negative[axle] += float(np.sum(np.maximum(-power, 0.0))) * dt
+            actuator_power = columns[f"act_force_{suffix}"][:-1] * v_mid
+            self.positive[axle] += float(np.sum(np.maximum(actuator_power, 0.0))) * dt
+            self.negative[axle] += float(np.sum(np.maximum(-actuator_power, 0.0))) * dt
             force = columns[f"tire_force_{suffix}"]
-            spring = tm.tire_preload[axle] - tm.tire_stiffness[axle] * columns[f"tire_defl_{suffix}"]
-            if run.limited:  # off the road the spring is slack; where the clip holds the force at 0 on the
-                spring = np.maximum(spring, 0.0)  # road, the damper is what takes the spring's force
+            kt = tm.tire_stiffness[axle]
+            spring = tm.tire_preload[axle] - kt * columns[f"tire_defl_{suffix}"]
+            if run.limited:  # off the road the spring is slack (0: lifted off); where the clip holds the force at 0
+                spring = np.maximum(spring, 0.0)  # on the road, the damper is what takes the spring's force
             damper = (force - spring)[:-1]
-            wheel_mid = 0.5 * (columns[f"zdot_u{suffix}"][:-1] + columns[f"zdot_u{suffix}"][1:])
+            wheel = columns[f"zdot_u{suffix}"]
+            wheel_mid = 0.5 * (wheel[:-1] + wheel[1:])
             self.work[f"tire_damper_{suffix}"] += float(np.dot(damper, run.road_rate[steps, axle] - wheel_mid)) * dt
             rise = np.diff(columns[f"z_r{suffix}"])
             self.work[f"road_{suffix}"] += float(np.dot(0.5 * (spring[:-1] + spring[1:]) + damper, rise))
-        energy = self._tire_spring_energy(run, columns)
-        power = self._tire_spring_power(run, columns)
+            ends = spring[[0, -1]]
+            energy = energy + 0.5 * ends**2 / kt
+            power = power + ends * wheel[[0, -1]]
         if self.tire_energy_start is None:
             self.tire_energy_start, self.tire_power_start = float(energy[0]), float(power[0])
         self.tire_energy_end, self.tire_power_end = float(energy[-1]), float(power[-1])
         self.dt = dt
-
-    @staticmethod
-    def _tire_spring_power(run: PreparedRun, columns: dict[str, np.ndarray]) -> np.ndarray:
-        """The tire springs' power on the hubs, Σ F_s·ż_u, at each snapshot, W."""
-        tm = run.truck_model
-        total = 0.0
-        for axle, suffix in enumerate("fr"):
-            spring = tm.tire_preload[axle] - tm.tire_stiffness[axle] * columns[f"tire_defl_{suffix}"]
-            if run.limited:
-                spring = np.maximum(spring, 0.0)
-            total = total + spring * columns[f"zdot_u{suffix}"]
-        return np.asarray(total)
-
-    @staticmethod
-    def _tire_spring_energy(run: PreparedRun, columns: dict[str, np.ndarray]) -> np.ndarray:
-        """½·F_s²/kt of both tire springs at each snapshot (0 where a tire has lifted off), J."""
-        tm = run.truck_model
-        total = 0.0
-        for axle, suffix in enumerate("fr"):
-            kt = tm.tire_stiffness[axle]
-            spring = tm.tire_preload[axle] - kt * columns[f"tire_defl_{suffix}"]
-            if run.limited:
-                spring = np.maximum(spring, 0.0)
-            total = total + 0.5 * spring**2 / kt
-        return np.asarray(total)
 
 
 def half_step_powers(energy: EnergyRecorder, mechanical: Sequence[float]) -> tuple[float, float]:
