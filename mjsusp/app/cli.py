@@ -53,8 +53,9 @@ def _main(argv: Sequence[str] | None) -> int:
         os.dup2(devnull, sys.stdout.fileno())  # what is still buffered goes nowhere, not into another error at exit
         return BROKEN_PIPE
     except OSError as error:  # a file the user named cannot be read or written, or the output (no file name)
-        where = f": {error.filename}" if error.filename is not None else " (the output)"
-        print(f"mjsusp: {error.strerror or error}{where}", file=sys.stderr)
+        if error.filename is None:
+            return _output_failed(error, 0)
+        print(f"mjsusp: {error.strerror or error}: {error.filename}", file=sys.stderr)
         return 2
     except InputError as error:  # a user mistake; any other exception is a bug and shows as one
         message = str(error).splitlines()[0] if str(error) else type(error).__name__
@@ -88,11 +89,8 @@ def exit_now(code: int) -> NoReturn:
     atexit._run_exitfuncs()  # what Python's exit would run first: logging's flush, finalizers (temporary folders)
     try:
         sys.stdout.flush()
-    except BrokenPipeError:  # the output's reader went away before the last of it: as main says it
-        code = code or BROKEN_PIPE
-    except OSError as error:  # the last of the output could not be written (a full disk): as main says it
-        print(f"mjsusp: {error.strerror or error} (the output)", file=sys.stderr)
-        code = code or 2
+    except OSError as error:  # the last of the output could not be written: as main says it
+        code = _output_failed(error, code)
     except ValueError:  # stdout closed
         pass
     try:
@@ -100,6 +98,15 @@ def exit_now(code: int) -> NoReturn:
     except (OSError, ValueError):
         pass
     os._exit(code)
+
+
+def _output_failed(error: OSError, code: int) -> int:
+    """The exit code where writing the output failed with ``error`` (``code`` where the command had failed already):
+    141, quietly, where its reader went away (``BrokenPipeError``); else 2, with one line (a full disk)."""
+    if isinstance(error, BrokenPipeError):
+        return code or BROKEN_PIPE
+    print(f"mjsusp: {error.strerror or error} (the output)", file=sys.stderr)
+    return code or 2
 
 
 if __name__ == "__main__":
