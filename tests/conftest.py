@@ -96,6 +96,18 @@ def assert_quoted(*figures: tuple[float, str, str]) -> None:
         raise AssertionError("; ".join(misses))
 
 
+def pothole_road(folder: Path) -> str:
+    """``folder/pothole.csv``: a road file flat but for a 0.3 m deep, 0.5 m long pothole at x = 300 m (800 m, a
+    point every 5 cm); its path."""
+    import numpy as np
+
+    x = np.arange(0.0, 800.0, 0.05)
+    z = np.where((x > 300.0) & (x < 300.5), -0.3, 0.0)
+    road = folder / "pothole.csv"
+    road.write_text("x,z\n" + "\n".join(f"{a:.2f},{b:.3f}" for a, b in zip(x, z)), encoding="utf-8")
+    return str(road)
+
+
 def load_script(name: str):
     """``scripts/<name>.py`` as a module (the scripts are no package)."""
     spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")

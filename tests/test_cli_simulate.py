@@ -3,6 +3,7 @@ import json
 import mujoco
 import numpy as np
 import pytest
+from conftest import pothole_road
 
 from mjsusp.model.driving import TRACE_EXTRA
 from mjsusp.rollout import DRIVING_TRACE_COLUMNS, TRACE_COLUMNS, RunSpec, prepare
@@ -259,9 +260,7 @@ def test_design_that_cannot_stabilize_exits_2(cli, tmp_path):
 def test_mjcf_exports_the_road_a_run_drives_where_the_wheels_envelop_it(cli, tmp_path):
     """A 0.3 m deep, 0.5 m long pothole: a run's tires see it as the wheels envelop it (docs/design.md, section
     10.17); the exported model's heightfield is that road, the run's own, not the profile as the file has it."""
-    x = np.arange(0.0, 800.0, 0.05)
-    road = tmp_path / "pothole.csv"
-    road.write_text("x,z\n" + "\n".join(f"{a:.2f},{-0.3 if 300.0 < a < 300.5 else 0.0:.3f}" for a in x))
+    road = pothole_road(tmp_path)
     out = tmp_path / "truck.xml"
     args = ["--cargo", "9000", "--road", str(road), "--mode", "limited", "--duration", "30"]
     result = cli("mjcf", *args, "--out", str(out))

@@ -6,9 +6,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import numpy as np
 import pytest
-from conftest import load_script
+from conftest import load_script, pothole_road
 
 from mjsusp.rollout import RunSpec, simulate
 from mjsusp.sim.ledger import ENERGY_FLOOR, RESIDUAL_BOUND, checked, energy_scale
@@ -59,15 +58,6 @@ def test_a_broken_promise_is_named():
         "smaller step shows (--dt, --step-halvings)"
     ]
     assert not checked({**ledger, "slip_r": 1.0, "balance_residual": float("nan")}, ("slip_r",))["ledger_holds"]
-
-
-def pothole_road(folder) -> str:
-    """A road file flat but for a 0.3 m deep, 0.5 m long pothole at x = 300 m."""
-    x = np.arange(0.0, 800.0, 0.05)
-    z = np.where((x > 300.0) & (x < 300.5), -0.3, 0.0)
-    road = folder / "pothole.csv"
-    road.write_text("x,z\n" + "\n".join(f"{a:.2f},{b:.3f}" for a, b in zip(x, z)), encoding="utf-8")
-    return str(road)
 
 
 def test_a_pothole_the_tire_strikes_within_a_step_is_flagged_and_a_finer_step_closes_it(tmp_path):

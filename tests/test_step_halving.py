@@ -10,6 +10,7 @@ import dataclasses
 import mujoco
 import numpy as np
 import pytest
+from conftest import pothole_road
 
 from mjsusp.core.errors import InputError
 from mjsusp.rollout import RunSpec, simulate, simulate_many
@@ -23,12 +24,8 @@ from mjsusp.study.sweep import run_key, run_sweep
 
 @pytest.fixture(scope="module")
 def pothole(tmp_path_factory) -> str:
-    """A road file flat but for a 0.3 m deep, 0.5 m long pothole at x = 300 m."""
-    x = np.arange(0.0, 800.0, 0.05)
-    z = np.where((x > 300.0) & (x < 300.5), -0.3, 0.0)
-    road = tmp_path_factory.mktemp("roads") / "pothole.csv"
-    road.write_text("x,z\n" + "\n".join(f"{a:.2f},{b:.3f}" for a, b in zip(x, z)), encoding="utf-8")
-    return str(road)
+    """A road file flat but for a 0.3 m deep, 0.5 m long pothole at x = 300 m (:func:`conftest.pothole_road`)."""
+    return pothole_road(tmp_path_factory.mktemp("roads"))
 
 
 @pytest.fixture(scope="module")
